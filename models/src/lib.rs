@@ -1,0 +1,24 @@
+//! The system model of the ISAC UAV-USV joint inspection paper (Section II), with the decisions
+//! of `SPEC.md`: parameters, the array response, communication and sensing channels, SNR and rate
+//! in flying and hovering mode, the distance thresholds `D_c` and `D_s`, UAV and USV power and
+//! energy, the water current, obstacles, and the [`Scenario`] type.
+//!
+//! Nothing here calls a solver. The planner, the verifier and the simulator all evaluate the
+//! model through these functions, so that they agree by construction.
+
+pub mod array;
+pub mod channel;
+pub mod current;
+pub mod obstacle;
+pub mod params;
+pub mod scenario;
+pub mod signal;
+pub mod thresholds;
+pub mod uav_power;
+pub mod usv_energy;
+
+pub use array::CVector;
+pub use current::{Current, CurrentField};
+pub use obstacle::Obstacle;
+pub use params::{ArrayGeometry, ParamError, Params};
+pub use scenario::{Scenario, ScenarioError};

@@ -1,0 +1,160 @@
+//! The [`Scenario`]: everything the planner and the simulator need to know about one mission.
+
+use crate::current::Current;
+use crate::obstacle::Obstacle;
+use crate::params::{ParamError, Params};
+use crate::thresholds::{comm_distance, sensing_distance_for};
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// One inspection mission: parameters, start and end (shared by both vehicles, SPEC.md 5),
+/// targets `t_k`, obstacles `t̃_k'` and the current model the planner sees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// Scenario name (`wave3`, ...).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    /// Model parameters.
+    pub params: Params,
+    /// Start of both vehicles (m).
+    pub start: Vector2<f64>,
+    /// End of both vehicles (m); they arrive together.
+    pub end: Vector2<f64>,
+    /// Target positions on the water (m).
+    pub targets: Vec<Vector2<f64>>,
+    /// USV keep-out circles.
+    pub obstacles: Vec<Obstacle>,
+    /// Current model used for planning.
+    pub current: Current,
+}
+
+/// A scenario that is well-formed but cannot describe a mission.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// A parameter is out of range.
+    #[error("params.{0}")]
+    Param(#[from] ParamError),
+    /// A position is NaN or infinite.
+    #[error("{field} = [{x}, {y}]: coordinates must be finite numbers")]
+    NonFinite {
+        /// Which position (`start`, `targets[3]`, ...).
+        field: String,
+        /// x coordinate.
+        x: f64,
+        /// y coordinate.
+        y: f64,
+    },
+    /// An obstacle radius is negative or not finite.
+    #[error("obstacles[{index}].radius = {radius}: must be a finite number >= 0 m")]
+    BadRadius {
+        /// Obstacle index.
+        index: usize,
+        /// The radius given.
+        radius: f64,
+    },
+    /// Start or end lies inside an obstacle's safety circle.
+    #[error(
+        "{field} = [{x}, {y}] lies inside obstacles[{index}] (centre [{cx}, {cy}], radius {r} m): \
+         (p0-3) forbids the USV there"
+    )]
+    InsideObstacle {
+        /// `start` or `end`.
+        field: &'static str,
+        /// x coordinate.
+        x: f64,
+        /// y coordinate.
+        y: f64,
+        /// Obstacle index.
+        index: usize,
+        /// Obstacle centre x.
+        cx: f64,
+        /// Obstacle centre y.
+        cy: f64,
+        /// Obstacle radius.
+        r: f64,
+    },
+    /// No targets.
+    #[error("targets: at least one target is needed")]
+    NoTargets,
+    /// Even one target alone cannot be sensed from any hover point.
+    #[error(
+        "targets cannot be sensed at all: D_s for a single target is {ds:.1} m, below the altitude \
+         H = {h} m (raise p_sense or beta_dbm, or lower gamma_s_db or altitude)"
+    )]
+    Unsensable {
+        /// D_s(Γ_s, p_s) for one target.
+        ds: f64,
+        /// Altitude.
+        h: f64,
+    },
+    /// The UAV cannot reach the USV from its altitude even at full power.
+    #[error(
+        "no communication is possible: D_c(gamma_c, p_max) = {dc:.1} m is below the altitude \
+         H = {h} m (lower gamma_c, or raise p_max or rho0_dbm)"
+    )]
+    NoLink {
+        /// D_c(Γ_c, p_max).
+        dc: f64,
+        /// Altitude.
+        h: f64,
+    },
+}
+
+impl Scenario {
+    /// Checks that the scenario describes a mission the model can plan (not that a plan exists).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.params.validate()?;
+        let finite = |field: String, p: &Vector2<f64>| {
+            if p.x.is_finite() && p.y.is_finite() {
+                Ok(())
+            } else {
+                Err(ScenarioError::NonFinite {
+                    field,
+                    x: p.x,
+                    y: p.y,
+                })
+            }
+        };
+        finite("start".into(), &self.start)?;
+        finite("end".into(), &self.end)?;
+        for (k, t) in self.targets.iter().enumerate() {
+            finite(format!("targets[{k}]"), t)?;
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            finite(format!("obstacles[{i}].center"), &o.center)?;
+            if !(o.radius.is_finite() && o.radius >= 0.0) {
+                return Err(ScenarioError::BadRadius {
+                    index: i,
+                    radius: o.radius,
+                });
+            }
+            for (field, p) in [("start", &self.start), ("end", &self.end)] {
+                if o.clearance(p) < 0.0 {
+                    return Err(ScenarioError::InsideObstacle {
+                        field,
+                        x: p.x,
+                        y: p.y,
+                        index: i,
+                        cx: o.center.x,
+                        cy: o.center.y,
+                        r: o.radius,
+                    });
+                }
+            }
+        }
+        if self.targets.is_empty() {
+            return Err(ScenarioError::NoTargets);
+        }
+        let h = self.params.altitude;
+        let ds = sensing_distance_for(&self.params, 1);
+        if ds < h {
+            return Err(ScenarioError::Unsensable { ds, h });
+        }
+        let dc = comm_distance(&self.params, self.params.gamma_c, self.params.p_max);
+        if dc < h {
+            return Err(ScenarioError::NoLink { dc, h });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,446 @@
+//! A thin builder over Clarabel so that each subproblem reads like its equation.
+//!
+//! Clarabel solves `min ½xᵀPx + qᵀx  s.t.  Ax + s = b, s ∈ K`. Here a problem is built from named
+//! variable blocks and constraints on *affine expressions*: `soc([t, x1, x2])` means
+//! `t ≥ ‖(x1, x2)‖`, `power(α, [x, y, z])` means `x^α y^(1−α) ≥ |z|`, `nonneg(e)` means `e ≥ 0`,
+//! `zero(e)` means `e = 0`. A cone constraint on `e(x) = cᵀx + d` becomes the row `−cᵀ` with
+//! `b = d`, so that `s = b − Ax = e(x)`.
+//!
+//! A solve that does not reach `Solved` (or `AlmostSolved`, reduced accuracy) is an error value
+//! carrying Clarabel's status, never a panic and never a silent fallback.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// Index of a scalar variable.
+pub type Var = usize;
+
+/// An affine expression `Σ c_i x_i + d`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Affine {
+    /// `(variable, coefficient)` terms; a variable may repeat (coefficients add).
+    pub terms: Vec<(Var, f64)>,
+    /// The constant `d`.
+    pub constant: f64,
+}
+
+impl Affine {
+    /// The constant expression `d`.
+    pub fn constant(d: f64) -> Self {
+        Affine {
+            terms: Vec::new(),
+            constant: d,
+        }
+    }
+    /// The expression `c x`.
+    pub fn term(x: Var, c: f64) -> Self {
+        Affine {
+            terms: vec![(x, c)],
+            constant: 0.0,
+        }
+    }
+    /// Value at a point.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.constant + self.terms.iter().map(|&(i, c)| c * x[i]).sum::<f64>()
+    }
+}
+
+/// The expression `x` of a variable.
+pub fn v(x: Var) -> Affine {
+    Affine::term(x, 1.0)
+}
+
+/// The constant expression `d`.
+pub fn c(d: f64) -> Affine {
+    Affine::constant(d)
+}
+
+impl Add for Affine {
+    type Output = Affine;
+    fn add(mut self, rhs: Affine) -> Affine {
+        self.terms.extend(rhs.terms);
+        self.constant += rhs.constant;
+        self
+    }
+}
+impl Sub for Affine {
+    type Output = Affine;
+    fn sub(self, rhs: Affine) -> Affine {
+        self + (-rhs)
+    }
+}
+impl Neg for Affine {
+    type Output = Affine;
+    fn neg(self) -> Affine {
+        self * -1.0
+    }
+}
+impl Mul<f64> for Affine {
+    type Output = Affine;
+    fn mul(mut self, k: f64) -> Affine {
+        for t in &mut self.terms {
+            t.1 *= k;
+        }
+        self.constant *= k;
+        self
+    }
+}
+impl Add<f64> for Affine {
+    type Output = Affine;
+    fn add(mut self, k: f64) -> Affine {
+        self.constant += k;
+        self
+    }
+}
+impl Sub<f64> for Affine {
+    type Output = Affine;
+    fn sub(mut self, k: f64) -> Affine {
+        self.constant -= k;
+        self
+    }
+}
+
+/// Why a conic solve failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// Clarabel rejected the problem data (a bug in the model that built it).
+    #[error("solver setup failed: {0}")]
+    Setup(String),
+    /// Clarabel finished without a solution.
+    #[error("solver status {status:?} after {iterations} iterations")]
+    Status {
+        /// Clarabel's final status.
+        status: SolverStatus,
+        /// Interior-point iterations taken.
+        iterations: u32,
+    },
+}
+
+enum Cone {
+    Zero,
+    Nonneg,
+    Soc(usize),
+    Power(f64),
+}
+
+/// A conic program under construction.
+#[derive(Default)]
+pub struct Problem {
+    n: usize,
+    names: Vec<(String, usize, usize)>,
+    p: Vec<(usize, usize, f64)>,
+    q: Vec<f64>,
+    rows: Vec<Affine>,
+    cones: Vec<Cone>,
+}
+
+/// A solved problem: primal point and objective.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Primal values, indexed by [`Var`].
+    pub x: Vec<f64>,
+    /// Objective `½xᵀPx + qᵀx` (without constants the caller kept aside).
+    pub objective: f64,
+    /// Clarabel's status (`Solved` or `AlmostSolved`).
+    pub status: SolverStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Dual variables of every constraint row, in insertion order.
+    pub duals: Vec<f64>,
+}
+
+impl Solution {
+    /// Value of one variable.
+    pub fn get(&self, x: Var) -> f64 {
+        self.x[x]
+    }
+    /// Value of an expression.
+    pub fn eval(&self, e: &Affine) -> f64 {
+        e.eval(&self.x)
+    }
+}
+
+impl Problem {
+    /// An empty problem.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a block of `len` scalar variables named `name`; returns their indices.
+    pub fn vars(&mut self, name: &str, len: usize) -> Vec<Var> {
+        let start = self.n;
+        self.n += len;
+        self.q.resize(self.n, 0.0);
+        self.names.push((name.to_string(), start, len));
+        (start..start + len).collect()
+    }
+
+    /// Adds one scalar variable.
+    pub fn var(&mut self, name: &str) -> Var {
+        self.vars(name, 1)[0]
+    }
+
+    /// Number of variables.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Whether the problem has no variables.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Name of the block a variable belongs to (for diagnostics).
+    pub fn name_of(&self, x: Var) -> &str {
+        self.names
+            .iter()
+            .find(|(_, s, l)| (*s..s + l).contains(&x))
+            .map_or("?", |(n, _, _)| n.as_str())
+    }
+
+    /// Adds `e` to the objective (its constant is dropped).
+    pub fn minimize(&mut self, e: &Affine) {
+        for &(i, c) in &e.terms {
+            self.q[i] += c;
+        }
+    }
+
+    /// Adds `w · e²` to the objective, `w ≥ 0` (a convex quadratic term; the constant of `e`
+    /// contributes its cross terms).
+    pub fn minimize_square(&mut self, w: f64, e: &Affine) {
+        // w (aᵀx + d)² = w xᵀ a aᵀ x + 2 w d aᵀx + w d². Clarabel's ½xᵀPx needs P = 2 w a aᵀ,
+        // stored as its upper triangle: every ordered pair of terms adds 2 w c_a c_b to P_ii on
+        // the diagonal, and half of that to the one stored copy P_ij of an off-diagonal pair.
+        for &(i, ci) in &e.terms {
+            self.q[i] += 2.0 * w * e.constant * ci;
+            for &(j, cj) in &e.terms {
+                let val = 2.0 * w * ci * cj;
+                if i == j {
+                    self.p.push((i, i, val));
+                } else {
+                    self.p.push((i.min(j), i.max(j), 0.5 * val));
+                }
+            }
+        }
+    }
+
+    fn push(&mut self, e: Affine, cone: Cone) {
+        self.rows.push(e);
+        self.cones.push(cone);
+    }
+
+    /// `e = 0`.
+    pub fn zero(&mut self, e: Affine) {
+        self.push(e, Cone::Zero);
+    }
+
+    /// `e ≥ 0`.
+    pub fn nonneg(&mut self, e: Affine) {
+        self.push(e, Cone::Nonneg);
+    }
+
+    /// `a ≤ b`.
+    pub fn le(&mut self, a: Affine, b: Affine) {
+        self.nonneg(b - a);
+    }
+
+    /// `e[0] ≥ ‖e[1..]‖`.
+    pub fn soc(&mut self, e: Vec<Affine>) {
+        let k = e.len();
+        for (i, row) in e.into_iter().enumerate() {
+            self.push(row, if i == 0 { Cone::Soc(k) } else { Cone::Soc(0) });
+        }
+    }
+
+    /// `‖x‖² ≤ y z` with `y, z ≥ 0` (rotated second-order cone), as
+    /// `y + z ≥ ‖(2x, y − z)‖`.
+    pub fn rotated_soc(&mut self, y: Affine, z: Affine, x: Vec<Affine>) {
+        let mut rows = vec![y.clone() + z.clone()];
+        rows.extend(x.into_iter().map(|e| e * 2.0));
+        rows.push(y - z);
+        self.soc(rows);
+    }
+
+    /// `x^α y^(1−α) ≥ |z|`, `x, y ≥ 0`, `0 < α < 1`.
+    pub fn power(&mut self, alpha: f64, x: Affine, y: Affine, z: Affine) {
+        self.push(x, Cone::Power(alpha));
+        self.push(y, Cone::Soc(0));
+        self.push(z, Cone::Soc(0));
+    }
+
+    /// Number of constraint rows.
+    pub fn rows(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Solves with Clarabel.
+    pub fn solve(&self) -> Result<Solution, SolveError> {
+        let n = self.n;
+        let m = self.rows.len();
+        let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+        for &(i, j, val) in &self.p {
+            pi.push(i);
+            pj.push(j);
+            pv.push(val);
+        }
+        let p = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
+        let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
+        let mut b = Vec::with_capacity(m);
+        for (r, e) in self.rows.iter().enumerate() {
+            for &(j, c) in &e.terms {
+                ai.push(r);
+                aj.push(j);
+                av.push(-c);
+            }
+            b.push(e.constant);
+        }
+        let a = CscMatrix::new_from_triplets(m, n, ai, aj, av);
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        let mut r = 0;
+        while r < m {
+            match self.cones[r] {
+                Cone::Zero | Cone::Nonneg => {
+                    let zero = matches!(self.cones[r], Cone::Zero);
+                    let mut k = 0;
+                    while r + k < m
+                        && match self.cones[r + k] {
+                            Cone::Zero => zero,
+                            Cone::Nonneg => !zero,
+                            _ => false,
+                        }
+                    {
+                        k += 1;
+                    }
+                    cones.push(if zero {
+                        SupportedConeT::ZeroConeT(k)
+                    } else {
+                        SupportedConeT::NonnegativeConeT(k)
+                    });
+                    r += k;
+                }
+                Cone::Soc(k) => {
+                    cones.push(SupportedConeT::SecondOrderConeT(k));
+                    r += k;
+                }
+                Cone::Power(alpha) => {
+                    cones.push(SupportedConeT::PowerConeT(alpha));
+                    r += 3;
+                }
+            }
+        }
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(200)
+            .build()
+            .map_err(|e| SolveError::Setup(e.to_string()))?;
+        let mut solver = DefaultSolver::new(&p, &self.q, &a, &b, &cones, settings)
+            .map_err(|e| SolveError::Setup(format!("{e:?}")))?;
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(Solution {
+                x: sol.x.clone(),
+                objective: sol.obj_val,
+                status: sol.status,
+                iterations: sol.iterations,
+                duals: sol.z.clone(),
+            }),
+            status => Err(SolveError::Status {
+                status,
+                iterations: sol.iterations,
+            }),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadratic_with_a_linear_constraint() {
+        // min x² + y² s.t. x + y ≥ 1  →  0.5 at (0.5, 0.5).
+        let mut p = Problem::new();
+        let x = p.var("x");
+        let y = p.var("y");
+        p.minimize_square(1.0, &v(x));
+        p.minimize_square(1.0, &v(y));
+        p.nonneg(v(x) + v(y) - 1.0);
+        let s = p.solve().unwrap();
+        assert!((s.objective - 0.5).abs() < 1e-6);
+        assert!((s.get(x) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn square_of_an_affine_expression_with_cross_terms() {
+        // min (x + 2y − 3)² + (x − y)²  has its minimum 0 at x = y = 1.
+        let mut p = Problem::new();
+        let x = p.var("x");
+        let y = p.var("y");
+        p.minimize_square(1.0, &(v(x) + v(y) * 2.0 - 3.0));
+        p.minimize_square(1.0, &(v(x) - v(y)));
+        let s = p.solve().unwrap();
+        assert!((s.get(x) - 1.0).abs() < 1e-6 && (s.get(y) - 1.0).abs() < 1e-6);
+        // Objective without the dropped constant 9: 0 − 9.
+        assert!((s.objective + 9.0).abs() < 1e-5, "{}", s.objective);
+    }
+
+    #[test]
+    fn second_order_cone() {
+        // max 3x + 4y s.t. ‖(x, y)‖ ≤ 1  →  5 at (0.6, 0.8).
+        let mut p = Problem::new();
+        let x = p.var("x");
+        let y = p.var("y");
+        p.minimize(&(v(x) * -3.0 - v(y) * 4.0));
+        p.soc(vec![c(1.0), v(x), v(y)]);
+        let s = p.solve().unwrap();
+        assert!((s.objective + 5.0).abs() < 1e-6);
+        assert!((s.get(y) - 0.8).abs() < 1e-5);
+    }
+
+    #[test]
+    fn rotated_cone_is_quad_over_lin() {
+        // min t s.t. x² ≤ t·2, x = 3  →  t = 4.5.
+        let mut p = Problem::new();
+        let x = p.var("x");
+        let t = p.var("t");
+        p.minimize(&v(t));
+        p.zero(v(x) - 3.0);
+        p.rotated_soc(v(t), c(2.0), vec![v(x)]);
+        let s = p.solve().unwrap();
+        assert!((s.get(t) - 4.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn power_cone() {
+        // max z s.t. x^0.25 y^0.75 ≥ |z|, x + y = 4  →  x = 1, y = 3, z = 3^0.75.
+        let mut p = Problem::new();
+        let x = p.var("x");
+        let y = p.var("y");
+        let z = p.var("z");
+        p.minimize(&-v(z));
+        p.power(0.25, v(x), v(y), v(z));
+        p.zero(v(x) + v(y) - 4.0);
+        let s = p.solve().unwrap();
+        assert!((s.get(z) - 3f64.powf(0.75)).abs() < 1e-5);
+        assert!((s.get(x) - 1.0).abs() < 1e-3, "{}", s.get(x));
+    }
+
+    #[test]
+    fn infeasible_is_an_error_with_its_status() {
+        let mut p = Problem::new();
+        let x = p.var("x");
+        p.minimize(&v(x));
+        p.nonneg(v(x) - 2.0);
+        p.nonneg(c(1.0) - v(x));
+        match p.solve() {
+            Err(SolveError::Status { status, .. }) => {
+                assert_eq!(status, SolverStatus::PrimalInfeasible)
+            }
+            other => panic!("expected infeasible, got {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,377 @@
+//! VBSC and clustering, Algorithm 1 of the paper (Section III-B-1).
+//!
+//! Each "virtual base station" is a hover point that senses at most `Z` targets (assumption
+//! A.IV). Starting from `E = ceil(K / Z)`, a capacity-constrained k-means groups the targets
+//! (excess members of an over-full cluster move to the nearest cluster with room); the clustering
+//! is accepted when every target lies within the sensing reach of its centroid, where the reach
+//! is the horizontal radius `sqrt(D_s² − H²)` for that cluster's own size (the sensing power split
+//! evenly, assumption A.II). Otherwise `E` grows, up to `E = K` (one target per hover point, which
+//! always passes because scenarios are validated to sense one target).
+//!
+//! Several seeded restarts run for each `E`; among the accepted ones, the clustering with the
+//! smallest spread (sum of squared target-centroid distances) is kept. Deterministic for a seed.
+
+use models::Params;
+use models::thresholds::sensing_reach;
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// One cluster: a rough hover point and the targets it serves.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cluster {
+    /// Centroid of the members (m): the rough hover point.
+    pub centroid: Vector2<f64>,
+    /// Indices of the served targets (into the scenario's target list), ascending.
+    pub targets: Vec<usize>,
+}
+
+/// Result of Algorithm 1.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Clustering {
+    /// The clusters; every target appears in exactly one.
+    pub clusters: Vec<Cluster>,
+    /// `ceil(K / Z)`, where the search started.
+    pub initial_count: usize,
+    /// Sum of squared target-to-centroid distances (m²).
+    pub spread: f64,
+}
+
+/// Options of the clustering.
+#[derive(Debug, Clone, Copy)]
+pub struct ClusterOptions {
+    /// Seed of the k-means++ initializations.
+    pub seed: u64,
+    /// Restarts per cluster count.
+    pub restarts: usize,
+    /// Lloyd iterations per restart.
+    pub max_iterations: usize,
+}
+
+impl Default for ClusterOptions {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            restarts: 8,
+            max_iterations: 100,
+        }
+    }
+}
+
+/// A small deterministic generator (SplitMix64) for the k-means++ seeding.
+struct SplitMix(u64);
+impl SplitMix {
+    fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Horizontal sensing reach (m) of a hover point serving `n` targets, `None` if out of reach.
+pub fn reach(params: &Params, n: usize) -> Option<f64> {
+    sensing_reach(params, n)
+}
+
+/// Runs Algorithm 1 on `targets`.
+pub fn cluster(params: &Params, targets: &[Vector2<f64>], options: &ClusterOptions) -> Clustering {
+    let k = targets.len();
+    let z = params.z_max.max(1);
+    let initial = k.div_ceil(z).max(1);
+    let mut rng = SplitMix(options.seed);
+    for e in initial..=k {
+        let mut best: Option<(Vec<usize>, f64)> = None;
+        for _ in 0..options.restarts.max(1) {
+            let assignment = capacitated_kmeans(targets, e, z, options.max_iterations, &mut rng);
+            let centroids = centroids(targets, &assignment, e);
+            if !covered(params, targets, &assignment, &centroids) {
+                continue;
+            }
+            let spread = spread(targets, &assignment, &centroids);
+            if best.as_ref().is_none_or(|(_, s)| spread < *s - 1e-9) {
+                best = Some((assignment, spread));
+            }
+        }
+        if let Some((assignment, spread)) = best {
+            return build(targets, &assignment, e, initial, spread);
+        }
+    }
+    // E = K: one target per hover point. Reached only if every restart at E = K failed, which
+    // cannot happen for a validated scenario (reach(1) exists); kept total for robustness.
+    let assignment: Vec<usize> = (0..k).collect();
+    build(targets, &assignment, k, initial, 0.0)
+}
+
+fn build(
+    targets: &[Vector2<f64>],
+    assignment: &[usize],
+    e: usize,
+    initial: usize,
+    spread: f64,
+) -> Clustering {
+    let cents = centroids(targets, assignment, e);
+    let clusters = (0..e)
+        .map(|c| Cluster {
+            centroid: cents[c],
+            targets: (0..targets.len()).filter(|&t| assignment[t] == c).collect(),
+        })
+        .filter(|c| !c.targets.is_empty())
+        .collect();
+    Clustering {
+        clusters,
+        initial_count: initial,
+        spread,
+    }
+}
+
+fn centroids(targets: &[Vector2<f64>], assignment: &[usize], e: usize) -> Vec<Vector2<f64>> {
+    let mut sum = vec![Vector2::zeros(); e];
+    let mut count = vec![0usize; e];
+    for (t, &c) in assignment.iter().enumerate() {
+        sum[c] += targets[t];
+        count[c] += 1;
+    }
+    (0..e)
+        .map(|c| {
+            if count[c] > 0 {
+                sum[c] / count[c] as f64
+            } else {
+                Vector2::zeros()
+            }
+        })
+        .collect()
+}
+
+fn covered(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    assignment: &[usize],
+    centroids: &[Vector2<f64>],
+) -> bool {
+    let mut count = vec![0usize; centroids.len()];
+    for &c in assignment {
+        count[c] += 1;
+    }
+    assignment
+        .iter()
+        .enumerate()
+        .all(|(t, &c)| match reach(params, count[c]) {
+            Some(r) => (targets[t] - centroids[c]).norm() <= r + 1e-9,
+            None => false,
+        })
+}
+
+fn spread(targets: &[Vector2<f64>], assignment: &[usize], centroids: &[Vector2<f64>]) -> f64 {
+    assignment
+        .iter()
+        .enumerate()
+        .map(|(t, &c)| (targets[t] - centroids[c]).norm_squared())
+        .sum()
+}
+
+/// k-means++ seeding, then Lloyd iterations with a capacity of `z` per cluster.
+fn capacitated_kmeans(
+    targets: &[Vector2<f64>],
+    e: usize,
+    z: usize,
+    max_iterations: usize,
+    rng: &mut SplitMix,
+) -> Vec<usize> {
+    let k = targets.len();
+    let mut cents: Vec<Vector2<f64>> = Vec::with_capacity(e);
+    cents.push(targets[((rng.next_f64() * k as f64) as usize).min(k - 1)]);
+    while cents.len() < e {
+        let d2: Vec<f64> = targets
+            .iter()
+            .map(|t| {
+                cents
+                    .iter()
+                    .map(|c| (t - c).norm_squared())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let total: f64 = d2.iter().sum();
+        let pick = if total > 0.0 {
+            let mut r = rng.next_f64() * total;
+            let mut idx = k - 1;
+            for (i, d) in d2.iter().enumerate() {
+                if r < *d {
+                    idx = i;
+                    break;
+                }
+                r -= d;
+            }
+            idx
+        } else {
+            ((rng.next_f64() * k as f64) as usize).min(k - 1)
+        };
+        cents.push(targets[pick]);
+    }
+    let mut assignment = vec![usize::MAX; k];
+    for _ in 0..max_iterations {
+        let next = assign_with_capacity(targets, &cents, z);
+        let changed = next != assignment;
+        assignment = next;
+        let mut fresh = centroids(targets, &assignment, e);
+        // An empty cluster takes the target farthest from its own centroid.
+        for c in 0..e {
+            if !assignment.contains(&c) {
+                let far = (0..k)
+                    .max_by(|&a, &b| {
+                        let da = (targets[a] - fresh[assignment[a]]).norm_squared();
+                        let db = (targets[b] - fresh[assignment[b]]).norm_squared();
+                        da.total_cmp(&db)
+                    })
+                    .unwrap_or(0);
+                fresh[c] = targets[far];
+            }
+        }
+        cents = fresh;
+        if !changed {
+            break;
+        }
+    }
+    assignment
+}
+
+/// Nearest-centroid assignment; over-full clusters give their farthest members to the nearest
+/// cluster with room (Algorithm 1, inner loop 1).
+fn assign_with_capacity(targets: &[Vector2<f64>], cents: &[Vector2<f64>], z: usize) -> Vec<usize> {
+    let e = cents.len();
+    let dist = |t: usize, c: usize| (targets[t] - cents[c]).norm_squared();
+    let mut assignment: Vec<usize> = (0..targets.len())
+        .map(|t| {
+            (0..e)
+                .min_by(|&a, &b| dist(t, a).total_cmp(&dist(t, b)))
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut count = vec![0usize; e];
+    for &c in &assignment {
+        count[c] += 1;
+    }
+    for c in 0..e {
+        while count[c] > z {
+            // The member whose move to a cluster with room costs least.
+            let mut best: Option<(usize, usize, f64)> = None;
+            for t in (0..targets.len()).filter(|&t| assignment[t] == c) {
+                for o in (0..e).filter(|&o| o != c && count[o] < z) {
+                    let cost = dist(t, o) - dist(t, c);
+                    if best.is_none_or(|(_, _, b)| cost < b) {
+                        best = Some((t, o, cost));
+                    }
+                }
+            }
+            let Some((t, o, _)) = best else { break };
+            assignment[t] = o;
+            count[c] -= 1;
+            count[o] += 1;
+        }
+    }
+    assignment
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn calibrated() -> Params {
+        Params {
+            beta_dbm: 11.79,
+            ..Params::default()
+        }
+    }
+
+    fn check(params: &Params, targets: &[Vector2<f64>], c: &Clustering) {
+        let mut seen = vec![0; targets.len()];
+        for cl in &c.clusters {
+            assert!(cl.targets.len() <= params.z_max, "cluster over Z");
+            let r = reach(params, cl.targets.len()).unwrap();
+            for &t in &cl.targets {
+                seen[t] += 1;
+                assert!(
+                    (targets[t] - cl.centroid).norm() <= r + 1e-6,
+                    "target {t} out of reach"
+                );
+            }
+        }
+        assert!(
+            seen.iter().all(|&s| s == 1),
+            "every target served exactly once"
+        );
+        assert!(c.clusters.len() >= targets.len().div_ceil(params.z_max));
+    }
+
+    #[test]
+    fn two_tight_far_apart_groups_give_two_hover_points() {
+        let p = calibrated();
+        let mut targets = Vec::new();
+        for i in 0..5 {
+            targets.push(Vector2::new(20.0 + i as f64, 30.0 + (i % 2) as f64 * 3.0));
+            targets.push(Vector2::new(400.0 - i as f64 * 2.0, 380.0 + (i % 3) as f64));
+        }
+        let c = cluster(&p, &targets, &ClusterOptions::default());
+        check(&p, &targets, &c);
+        assert_eq!(c.clusters.len(), 2);
+        assert_eq!(c.initial_count, 2);
+    }
+
+    #[test]
+    fn random_layouts_satisfy_every_invariant() {
+        let p = calibrated();
+        let mut rng = SplitMix(99);
+        for trial in 0..30 {
+            let k = 1 + (rng.next_f64() * 40.0) as usize;
+            let spread = 20.0 + rng.next_f64() * 150.0;
+            let targets: Vec<_> = (0..k)
+                .map(|_| Vector2::new(rng.next_f64() * spread, rng.next_f64() * spread))
+                .collect();
+            let c = cluster(
+                &p,
+                &targets,
+                &ClusterOptions {
+                    seed: trial,
+                    ..Default::default()
+                },
+            );
+            check(&p, &targets, &c);
+        }
+    }
+
+    #[test]
+    fn deterministic_for_a_seed() {
+        let p = calibrated();
+        let targets: Vec<_> = (0..20)
+            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
+            .collect();
+        let a = cluster(&p, &targets, &ClusterOptions::default());
+        let b = cluster(&p, &targets, &ClusterOptions::default());
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn tighter_reach_needs_more_hover_points() {
+        let targets: Vec<_> = (0..15)
+            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
+            .collect();
+        let loose = cluster(
+            &Params {
+                gamma_s_db: 1.0,
+                ..calibrated()
+            },
+            &targets,
+            &ClusterOptions::default(),
+        );
+        let tight = cluster(
+            &Params {
+                gamma_s_db: 5.0,
+                ..calibrated()
+            },
+            &targets,
+            &ClusterOptions::default(),
+        );
+        assert!(tight.clusters.len() >= loose.clusters.len());
+    }
+}

@@ -1,0 +1,706 @@
+//! Bi-TSPN visiting order (paper Section III-B-2, eq. (cost), Appendix A).
+//!
+//! Nodes are the start (node 0), the cluster centroids (1..=E) and the end (E+1). The cost of a
+//! leg is eq. (cost): the UAV flies it at its energy-optimal (maximum-range) speed, and the USV
+//! sails it at a cruise speed `v̄_usv` through the current sampled on segments of length `d_wat`
+//! (each segment costs `(d/N_d)/v̄_usv · α ‖v̄_usv û − v_w(b_k)‖²` with `b_k` its start). Going
+//! upstream costs more than going downstream, so the matrix is asymmetric.
+//!
+//! The open path start → every centroid → end is solved exactly by a Held-Karp dynamic program
+//! for up to [`HELD_KARP_MAX`] centroids; above that, nearest neighbour followed by Or-opt and
+//! 2-opt local search, which reports its gap to the assignment-problem lower bound. The exact
+//! optimum equals the MTZ MILP of Appendix A ([`super::mtz`]) on the same matrix.
+
+use models::uav_power::{max_range_speed, uav_propulsion_power};
+use models::{CurrentField, Params};
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// Largest number of centroids solved exactly by Held-Karp.
+pub const HELD_KARP_MAX: usize = 16;
+
+/// Options of the cost matrix.
+#[derive(Debug, Clone, Copy)]
+pub struct OrderOptions {
+    /// `d_wat`, the resolution at which the current is sampled along a leg (m).
+    pub water_resolution: f64,
+}
+
+impl Default for OrderOptions {
+    fn default() -> Self {
+        Self {
+            water_resolution: 10.0,
+        }
+    }
+}
+
+/// How the sequence was found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "method", rename_all = "kebab-case")]
+pub enum OrderMethod {
+    /// Exact (Held-Karp dynamic program).
+    HeldKarp,
+    /// Local search; `cost_total ≤ (1 + gap) · lower_bound`.
+    Heuristic {
+        /// Assignment-problem lower bound on the optimal path cost (J).
+        lower_bound: f64,
+        /// Relative gap `(cost − bound) / bound`.
+        gap: f64,
+    },
+}
+
+/// A visiting order. `sequence` starts with node 0 and ends with the last node.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Order {
+    /// Node 0 = start, last = end, the others are cluster centroids (m).
+    pub nodes: Vec<Vector2<f64>>,
+    /// Bi-TSPN cost matrix (J) between nodes, eq. (cost).
+    pub cost: Vec<Vec<f64>>,
+    /// Visiting sequence of node indices.
+    pub sequence: Vec<usize>,
+    /// Cost of the sequence (J).
+    pub cost_total: f64,
+    /// Exact or heuristic.
+    pub method: OrderMethod,
+}
+
+/// The USV's cruise speed in the cost matrix: the common speed at which the team spends least
+/// energy per metre in still water, `argmin_v (P_uav(v) + α v²) / v` on `(0, v_usv_max]`.
+/// (The paper leaves `v̄_usv` open; the team moves together, so this is the natural choice.)
+pub fn usv_cruise_speed(params: &Params) -> f64 {
+    let f = |v: f64| (uav_propulsion_power(params, v) + params.alpha * v * v) / v;
+    let (mut lo, mut hi) = (1e-3 * params.v_usv_max, params.v_usv_max);
+    for _ in 0..200 {
+        let a = lo + (hi - lo) / 3.0;
+        let b = hi - (hi - lo) / 3.0;
+        if f(a) < f(b) {
+            hi = b;
+        } else {
+            lo = a;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// USV energy of a straight leg `from → to` at speed `speed` through `current`, summed over
+/// segments of length `resolution` (the second term of eq. (cost)).
+pub fn usv_leg_energy(
+    params: &Params,
+    current: &dyn CurrentField,
+    from: &Vector2<f64>,
+    to: &Vector2<f64>,
+    speed: f64,
+    resolution: f64,
+) -> f64 {
+    let d = (to - from).norm();
+    if d == 0.0 {
+        return 0.0;
+    }
+    let u = (to - from) / d;
+    let segments = (d / resolution).ceil().max(1.0) as usize;
+    let seg = d / segments as f64;
+    (0..segments)
+        .map(|k| {
+            let b = from + u * (seg * k as f64);
+            let rel = u * speed - current.velocity_at(&b, 0.0);
+            seg / speed * params.alpha * rel.norm_squared()
+        })
+        .sum()
+}
+
+/// The Bi-TSPN cost matrix of eq. (cost) between `nodes`.
+pub fn cost_matrix(
+    params: &Params,
+    current: &dyn CurrentField,
+    nodes: &[Vector2<f64>],
+    options: &OrderOptions,
+) -> Vec<Vec<f64>> {
+    let v_uav = max_range_speed(params);
+    let uav_per_metre = uav_propulsion_power(params, v_uav) / v_uav;
+    let v_usv = usv_cruise_speed(params);
+    let n = nodes.len();
+    let mut cost = vec![vec![0.0; n]; n];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j {
+                let d = (nodes[j] - nodes[i]).norm();
+                cost[i][j] = d * uav_per_metre
+                    + usv_leg_energy(
+                        params,
+                        current,
+                        &nodes[i],
+                        &nodes[j],
+                        v_usv,
+                        options.water_resolution,
+                    );
+            }
+        }
+    }
+    cost
+}
+
+/// Cost of a node sequence.
+pub fn path_cost(cost: &[Vec<f64>], sequence: &[usize]) -> f64 {
+    sequence.windows(2).map(|w| cost[w[0]][w[1]]).sum()
+}
+
+/// Orders `centroids` between `start` and `end`.
+pub fn order(
+    params: &Params,
+    current: &dyn CurrentField,
+    start: &Vector2<f64>,
+    centroids: &[Vector2<f64>],
+    end: &Vector2<f64>,
+    options: &OrderOptions,
+) -> Order {
+    let mut nodes = Vec::with_capacity(centroids.len() + 2);
+    nodes.push(*start);
+    nodes.extend_from_slice(centroids);
+    nodes.push(*end);
+    let cost = cost_matrix(params, current, &nodes, options);
+    let (sequence, method) = if centroids.len() <= HELD_KARP_MAX {
+        (held_karp(&cost), OrderMethod::HeldKarp)
+    } else {
+        let sequence = local_search(&cost);
+        let c = path_cost(&cost, &sequence);
+        let lower_bound = lower_bound(&cost, c);
+        let gap = if lower_bound > 0.0 {
+            (c - lower_bound) / lower_bound
+        } else {
+            0.0
+        };
+        (sequence, OrderMethod::Heuristic { lower_bound, gap })
+    };
+    let cost_total = path_cost(&cost, &sequence);
+    Order {
+        nodes,
+        cost,
+        sequence,
+        cost_total,
+        method,
+    }
+}
+
+/// Exact open path from node 0 to node `n−1` through all others (Held-Karp, `O(2^m m²)` for
+/// `m = n − 2` intermediate nodes).
+pub fn held_karp(cost: &[Vec<f64>]) -> Vec<usize> {
+    let n = cost.len();
+    assert!(n >= 2, "a path needs a start and an end");
+    let m = n - 2;
+    if m == 0 {
+        return vec![0, 1];
+    }
+    let full = 1usize << m;
+    // dp[mask * m + j]: least cost from 0 through `mask`, ending at intermediate j (node j+1).
+    let mut dp = vec![f64::INFINITY; full * m];
+    let mut parent = vec![usize::MAX; full * m];
+    for j in 0..m {
+        dp[(1 << j) * m + j] = cost[0][j + 1];
+    }
+    for mask in 1..full {
+        for j in 0..m {
+            let here = dp[mask * m + j];
+            if mask & (1 << j) == 0 || !here.is_finite() {
+                continue;
+            }
+            for k in 0..m {
+                if mask & (1 << k) != 0 {
+                    continue;
+                }
+                let next = mask | (1 << k);
+                let cand = here + cost[j + 1][k + 1];
+                if cand < dp[next * m + k] {
+                    dp[next * m + k] = cand;
+                    parent[next * m + k] = j;
+                }
+            }
+        }
+    }
+    let last = full - 1;
+    let mut best = (f64::INFINITY, 0);
+    for j in 0..m {
+        let c = dp[last * m + j] + cost[j + 1][n - 1];
+        if c < best.0 {
+            best = (c, j);
+        }
+    }
+    let mut seq = vec![n - 1];
+    let (mut mask, mut j) = (last, best.1);
+    while j != usize::MAX {
+        seq.push(j + 1);
+        let p = parent[mask * m + j];
+        mask &= !(1 << j);
+        j = p;
+    }
+    seq.push(0);
+    seq.reverse();
+    seq
+}
+
+/// Nearest neighbour, then Or-opt (moves of 1–3 nodes, either direction) and 2-opt (segment
+/// reversals) until no move improves.
+pub fn local_search(cost: &[Vec<f64>]) -> Vec<usize> {
+    let n = cost.len();
+    let mut seq = vec![0];
+    let mut left: Vec<usize> = (1..n - 1).collect();
+    while !left.is_empty() {
+        let last = *seq.last().unwrap_or(&0);
+        let (pos, _) = left
+            .iter()
+            .enumerate()
+            .min_by(|a, b| cost[last][*a.1].total_cmp(&cost[last][*b.1]))
+            .unwrap_or((0, &0));
+        seq.push(left.swap_remove(pos));
+    }
+    seq.push(n - 1);
+    let mut best = path_cost(cost, &seq);
+    loop {
+        let mut improved = false;
+        // Or-opt: move segment seq[i..i+len] elsewhere, possibly reversed.
+        for len in 1..=3 {
+            let mut i = 1;
+            while i + len < seq.len() {
+                let seg: Vec<usize> = seq[i..i + len].to_vec();
+                let mut rest = seq.clone();
+                rest.drain(i..i + len);
+                let mut done = false;
+                for pos in 1..rest.len() {
+                    for reversed in [false, true] {
+                        let mut cand = rest.clone();
+                        let mut s = seg.clone();
+                        if reversed {
+                            s.reverse();
+                        }
+                        cand.splice(pos..pos, s);
+                        let c = path_cost(cost, &cand);
+                        if c < best - 1e-9 * best.abs().max(1.0) {
+                            seq = cand;
+                            best = c;
+                            improved = true;
+                            done = true;
+                            break;
+                        }
+                    }
+                    if done {
+                        break;
+                    }
+                }
+                i += 1;
+            }
+        }
+        // 2-opt: reverse seq[i..=j].
+        for i in 1..seq.len() - 1 {
+            for j in i + 1..seq.len() - 1 {
+                seq[i..=j].reverse();
+                let c = path_cost(cost, &seq);
+                if c < best - 1e-9 * best.abs().max(1.0) {
+                    best = c;
+                    improved = true;
+                } else {
+                    seq[i..=j].reverse();
+                }
+            }
+        }
+        if !improved {
+            return seq;
+        }
+    }
+}
+
+/// Best lower bound on the optimal open path cost: the larger of the assignment bound and the
+/// Lagrangian arborescence bound. `upper` is the cost of a known path (it steers the step size).
+pub fn lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
+    assignment_lower_bound(cost).max(arborescence_lower_bound(cost, upper))
+}
+
+/// Held-Karp style Lagrangian bound for the directed open path: a path from the start is a
+/// spanning arborescence rooted at the start in which every node but the end has out-degree 1.
+/// Relaxing the out-degree constraints with multipliers `π`,
+/// `L(π) = MSA(c_ij + π_i) − Σ_{i ≠ end} π_i` is a lower bound for every `π`; subgradient ascent
+/// on `π` tightens it. MSA is the minimum spanning arborescence (Chu-Liu/Edmonds).
+pub fn arborescence_lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
+    let n = cost.len();
+    if n < 3 {
+        return if n == 2 { cost[0][1] } else { 0.0 };
+    }
+    let end = n - 1;
+    let mut pi = vec![0.0; n];
+    let mut best = f64::NEG_INFINITY;
+    let mut lambda = 2.0;
+    let mut since_improved = 0;
+    for _ in 0..300 {
+        let mut edges = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 1..n {
+                if i != j && i != end {
+                    edges.push((i, j, cost[i][j] + pi[i]));
+                }
+            }
+        }
+        let chosen = min_arborescence(n, 0, &edges);
+        let total: f64 = chosen.iter().map(|&e| edges[e].2).sum();
+        let value = total - (0..n).filter(|&i| i != end).map(|i| pi[i]).sum::<f64>();
+        if !best.is_finite() || value > best + 1e-12 * best.abs().max(1.0) {
+            best = value;
+            since_improved = 0;
+        } else {
+            since_improved += 1;
+            if since_improved >= 10 {
+                lambda /= 2.0;
+                since_improved = 0;
+            }
+        }
+        let mut out = vec![0.0; n];
+        for &e in &chosen {
+            out[edges[e].0] += 1.0;
+        }
+        let g: Vec<f64> = (0..n)
+            .map(|i| if i == end { 0.0 } else { out[i] - 1.0 })
+            .collect();
+        let norm2: f64 = g.iter().map(|x| x * x).sum();
+        if norm2 == 0.0 || lambda < 1e-6 {
+            break; // the arborescence is a path: the bound is tight
+        }
+        let step = lambda * (upper - value).max(1e-9 * upper.abs().max(1.0)) / norm2;
+        for i in 0..n {
+            pi[i] += step * g[i];
+        }
+    }
+    best
+}
+
+/// Chu-Liu/Edmonds minimum spanning arborescence of nodes `0..n` rooted at `root`; `edges` are
+/// `(from, to, weight)`. Returns the indices of the chosen edges (every node reachable from the
+/// root by construction of the complete graphs used here).
+fn min_arborescence(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Vec<usize> {
+    // Cheapest edge into every non-root node.
+    let mut best_in: Vec<Option<usize>> = vec![None; n];
+    for (k, &(u, v, w)) in edges.iter().enumerate() {
+        if u != v && v != root && best_in[v].is_none_or(|b| w < edges[b].2) {
+            best_in[v] = Some(k);
+        }
+    }
+    // Find a cycle among the chosen edges.
+    let mut color = vec![usize::MAX; n];
+    let mut cycle: Option<Vec<usize>> = None;
+    for start in 0..n {
+        let mut v = start;
+        let mut path = Vec::new();
+        while v != root && color[v] == usize::MAX {
+            color[v] = start;
+            path.push(v);
+            match best_in[v] {
+                Some(e) => v = edges[e].0,
+                None => break,
+            }
+        }
+        if v != root && color[v] == start && best_in[v].is_some() {
+            let pos = path.iter().position(|&x| x == v).unwrap_or(0);
+            cycle = Some(path[pos..].to_vec());
+            break;
+        }
+    }
+    let Some(cycle) = cycle else {
+        return best_in.into_iter().flatten().collect();
+    };
+    // Contract the cycle into one node `c` and recurse.
+    let mut in_cycle = vec![false; n];
+    for &v in &cycle {
+        in_cycle[v] = true;
+    }
+    let mut map = vec![0usize; n];
+    let mut next = 0;
+    for v in 0..n {
+        if !in_cycle[v] {
+            map[v] = next;
+            next += 1;
+        }
+    }
+    let c = next;
+    for &v in &cycle {
+        map[v] = c;
+    }
+    let mut sub_edges = Vec::new();
+    let mut origin = Vec::new();
+    for (k, &(u, v, w)) in edges.iter().enumerate() {
+        let (mu, mv) = (map[u], map[v]);
+        if mu == mv {
+            continue;
+        }
+        let w2 = if in_cycle[v] {
+            w - edges[best_in[v].expect("cycle node")].2
+        } else {
+            w
+        };
+        sub_edges.push((mu, mv, w2));
+        origin.push(k);
+    }
+    let sub = min_arborescence(c + 1, map[root], &sub_edges);
+    let mut chosen: Vec<usize> = sub.iter().map(|&e| origin[e]).collect();
+    let entering = chosen
+        .iter()
+        .find(|&&k| in_cycle[edges[k].1] && !in_cycle[edges[k].0]);
+    let entry = entering.map(|&k| edges[k].1);
+    for &v in &cycle {
+        if Some(v) != entry {
+            chosen.push(best_in[v].expect("cycle node"));
+        }
+    }
+    chosen
+}
+
+/// Assignment-problem lower bound of the open path: every node but the end picks a successor,
+/// every node but the start a predecessor, closed by a free edge end → start. The optimal
+/// assignment (a cycle cover) costs no more than the best path.
+pub fn assignment_lower_bound(cost: &[Vec<f64>]) -> f64 {
+    let n = cost.len();
+    let big = 1e3 * cost.iter().flatten().fold(1.0f64, |a, &b| a.max(b.abs())) * n as f64;
+    let mut a = vec![vec![big; n]; n];
+    for i in 0..n {
+        for j in 0..n {
+            if i == j || j == 0 || i == n - 1 {
+                continue;
+            }
+            a[i][j] = cost[i][j];
+        }
+    }
+    a[n - 1][0] = 0.0;
+    hungarian(&a)
+}
+
+/// Minimum-cost perfect assignment of a square matrix (Hungarian method with potentials).
+fn hungarian(a: &[Vec<f64>]) -> f64 {
+    let n = a.len();
+    let inf = f64::INFINITY;
+    let mut u = vec![0.0; n + 1];
+    let mut v = vec![0.0; n + 1];
+    let mut p = vec![0usize; n + 1];
+    let mut way = vec![0usize; n + 1];
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0;
+        let mut minv = vec![inf; n + 1];
+        let mut used = vec![false; n + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let mut delta = inf;
+            let mut j1 = 0;
+            for j in 1..=n {
+                if !used[j] {
+                    let cur = a[i0 - 1][j - 1] - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            for j in 0..=n {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    (1..=n).map(|j| a[p[j] - 1][j - 1]).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use models::Current;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn random_matrix(rng: &mut Lcg, n: usize) -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| if i == j { 0.0 } else { 1.0 + 99.0 * rng.next() })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn permutations(items: &mut Vec<usize>, k: usize, out: &mut Vec<Vec<usize>>) {
+        if k == items.len() {
+            out.push(items.clone());
+            return;
+        }
+        for i in k..items.len() {
+            items.swap(k, i);
+            permutations(items, k + 1, out);
+            items.swap(k, i);
+        }
+    }
+
+    fn brute_force(cost: &[Vec<f64>]) -> f64 {
+        let n = cost.len();
+        let mut perms = Vec::new();
+        permutations(&mut (1..n - 1).collect(), 0, &mut perms);
+        perms
+            .into_iter()
+            .map(|p| {
+                let mut s = vec![0];
+                s.extend(p);
+                s.push(n - 1);
+                path_cost(cost, &s)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn held_karp_equals_brute_force_on_random_asymmetric_matrices() {
+        let mut rng = Lcg(5);
+        for trial in 0..200 {
+            let n = 2 + trial % 7; // 2..=8 nodes
+            let cost = random_matrix(&mut rng, n);
+            let seq = held_karp(&cost);
+            assert_eq!(seq.len(), n);
+            assert_eq!((seq[0], seq[n - 1]), (0, n - 1));
+            let mut sorted = seq.clone();
+            sorted.sort();
+            assert_eq!(sorted, (0..n).collect::<Vec<_>>(), "a permutation");
+            let hk = path_cost(&cost, &seq);
+            let bf = brute_force(&cost);
+            assert!((hk - bf).abs() < 1e-9, "trial {trial}: {hk} vs {bf}");
+        }
+    }
+
+    #[test]
+    fn the_cost_matrix_is_asymmetric_in_a_current() {
+        let p = Params::default();
+        let current = Current::Wave { vw_max: 3.0 };
+        let nodes = [Vector2::new(0.0, 100.0), Vector2::new(200.0, 100.0)];
+        let c = cost_matrix(&p, &current, &nodes, &OrderOptions::default());
+        // The flow runs along +x: going +x is downstream and cheaper.
+        assert!(c[0][1] < c[1][0], "{} vs {}", c[0][1], c[1][0]);
+        let still = cost_matrix(&p, &Current::None, &nodes, &OrderOptions::default());
+        assert!((still[0][1] - still[1][0]).abs() < 1e-9);
+    }
+
+    /// A strong current along +x in the band y < 50, still water elsewhere.
+    struct Band(f64);
+    impl CurrentField for Band {
+        fn velocity_at(&self, b: &Vector2<f64>, _t: f64) -> Vector2<f64> {
+            if b.y < 50.0 {
+                Vector2::new(self.0, 0.0)
+            } else {
+                Vector2::zeros()
+            }
+        }
+    }
+
+    #[test]
+    fn a_strong_current_makes_the_order_go_downstream_first() {
+        // Start and end at (0, 50); a = (200, 0) lies in the current band, b = (200, 100) in
+        // still water. Both orders fly the same distance, so only the current decides: ride the
+        // band downstream to a, then come back through still water past b.
+        let p = Params::default();
+        let home = Vector2::new(0.0, 50.0);
+        let a = Vector2::new(200.0, 0.0);
+        let b = Vector2::new(200.0, 100.0);
+        let options = OrderOptions::default();
+        let o = order(&p, &Band(4.0), &home, &[b, a], &home, &options);
+        // Nodes: 0 start, 1 = b, 2 = a, 3 end.
+        assert_eq!(o.sequence, vec![0, 2, 1, 3]);
+        assert!(path_cost(&o.cost, &[0, 2, 1, 3]) < path_cost(&o.cost, &[0, 1, 2, 3]));
+        // In still water the two orders cost the same: the preference is the current's.
+        let still = order(&p, &Current::None, &home, &[b, a], &home, &options);
+        let (x, y) = (
+            path_cost(&still.cost, &[0, 2, 1, 3]),
+            path_cost(&still.cost, &[0, 1, 2, 3]),
+        );
+        assert!((x - y).abs() < 1e-6 * x);
+        // Reversing the flow reverses the preference.
+        let back = order(&p, &Band(-4.0), &home, &[b, a], &home, &options);
+        assert_eq!(back.sequence, vec![0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn the_heuristic_is_within_its_reported_gap_on_50_node_instances() {
+        let mut rng = Lcg(11);
+        for trial in 0..5 {
+            let n = 50;
+            let pts: Vec<Vector2<f64>> = (0..n)
+                .map(|_| Vector2::new(rng.next() * 300.0, rng.next() * 300.0))
+                .collect();
+            let cost: Vec<Vec<f64>> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| {
+                            let d = (pts[j] - pts[i]).norm();
+                            // Asymmetric: moving +x is cheaper.
+                            d * (1.0 + 0.3 * ((pts[i].x - pts[j].x) / (d + 1e-9)))
+                        })
+                        .collect()
+                })
+                .collect();
+            let seq = local_search(&cost);
+            let c = path_cost(&cost, &seq);
+            let lb = lower_bound(&cost, c);
+            assert!(lb <= c + 1e-9, "trial {trial}: bound {lb} above cost {c}");
+            let gap = (c - lb) / lb;
+            assert!(gap < 0.10, "trial {trial}: gap {gap}");
+        }
+        // On collinear points the optimum is known (visit in order): local search finds it.
+        let pts: Vec<f64> = (0..50).map(|i| ((i * 37) % 50) as f64).collect();
+        let mut nodes = vec![-1.0];
+        nodes.extend(pts.iter().copied());
+        nodes.push(60.0);
+        let cost: Vec<Vec<f64>> = nodes
+            .iter()
+            .map(|a| nodes.iter().map(|b| (a - b).abs()).collect())
+            .collect();
+        let seq = local_search(&cost);
+        assert!((path_cost(&cost, &seq) - 61.0).abs() < 1e-9);
+        assert!(assignment_lower_bound(&cost) <= 61.0 + 1e-9);
+    }
+
+    #[test]
+    fn the_bounds_are_below_the_optimum_and_the_heuristic_within_its_gap() {
+        let mut rng = Lcg(3);
+        for trial in 0..40 {
+            let n = 6 + trial % 11; // 6..=16 nodes: the exact optimum is known
+            let cost = random_matrix(&mut rng, n);
+            let opt = path_cost(&cost, &held_karp(&cost));
+            let heur = path_cost(&cost, &local_search(&cost));
+            assert!(assignment_lower_bound(&cost) <= opt + 1e-9);
+            assert!(arborescence_lower_bound(&cost, heur) <= opt + 1e-9);
+            let lb = lower_bound(&cost, heur);
+            let gap = (heur - lb) / lb;
+            assert!(
+                heur <= opt * (1.0 + gap) + 1e-9,
+                "trial {trial}: outside its gap"
+            );
+        }
+    }
+}

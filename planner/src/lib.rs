@@ -1,0 +1,7 @@
+//! The planner of the ISAC UAV-USV inspection paper: hover-point selection (Section III),
+//! stage optimization (Section IV), the baselines and the independent constraint verifier.
+//!
+//! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
+
+pub mod conic;
+pub mod hover;

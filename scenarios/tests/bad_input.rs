@@ -1,0 +1,236 @@
+//! Every kind of bad scenario file gives a one-line error naming the file and the field.
+
+use scenarios::{LoadError, load_dir, load_file, load_str};
+use std::path::Path;
+
+const GOOD: &str = r#"
+name = "mine"
+start = [0.0, 0.0]
+end = [300.0, 300.0]
+[current]
+kind = "wave"
+vw_max = 1.0
+[targets]
+positions = [[50.0, 60.0], [120.0, 140.0]]
+[[obstacles]]
+center = [150.0, 100.0]
+radius = 10.0
+"#;
+
+fn load(text: &str) -> Result<scenarios::Definition, LoadError> {
+    load_str(text, "bad.toml", Path::new("."))
+}
+
+/// Loads `text`, expects an error, and checks it is one line that mentions every needle.
+fn rejects(text: &str, needles: &[&str]) -> String {
+    let err = load(text).expect_err("should be rejected").to_string();
+    assert!(!err.contains('\n'), "error is not one line: {err}");
+    assert!(
+        err.starts_with("bad.toml"),
+        "error does not name the file: {err}"
+    );
+    for n in needles {
+        assert!(err.contains(n), "error {err:?} does not mention {n:?}");
+    }
+    err
+}
+
+#[test]
+fn the_good_file_loads() {
+    let def = load(GOOD).unwrap();
+    assert_eq!(def.scenario.name, "mine");
+    assert_eq!(def.scenario.targets.len(), 2);
+    assert_eq!(def.scenario.obstacles[0].radius, 10.0);
+}
+
+#[test]
+fn unknown_keys_are_rejected_with_their_position() {
+    rejects(
+        &GOOD.replace("name = \"mine\"", "name = \"mine\"\ncolour = 3"),
+        &["colour", "3:1"],
+    );
+    rejects(
+        &GOOD.replace("[current]", "[params]\ngama_c = 2.0\n[current]"),
+        &["gama_c"],
+    );
+    rejects(
+        &GOOD.replace("radius = 10.0", "radius = 10.0\nheight = 3.0"),
+        &["height"],
+    );
+    rejects(
+        &GOOD.replace("vw_max = 1.0", "vw_max = 1.0\nspeed = 2"),
+        &["speed"],
+    );
+}
+
+#[test]
+fn missing_fields_are_named() {
+    rejects(&GOOD.replace("end = [300.0, 300.0]", ""), &["end"]);
+    rejects(&GOOD.replace("name = \"mine\"", ""), &["name"]);
+    rejects(
+        &GOOD.replace(
+            "positions = [[50.0, 60.0], [120.0, 140.0]]",
+            "kind = \"gaussian\"\ncount = 3",
+        ),
+        &["targets.center"],
+    );
+    rejects(
+        &GOOD.replace(
+            "positions = [[50.0, 60.0], [120.0, 140.0]]",
+            "kind = \"gaussian\"\ncount = 3\ncenter = [1.0, 2.0]",
+        ),
+        &["targets.sigma"],
+    );
+}
+
+#[test]
+fn nan_and_infinity_are_rejected() {
+    rejects(
+        &GOOD.replace("[current]", "[params]\nalpha = nan\n[current]"),
+        &["alpha", "finite"],
+    );
+    rejects(
+        &GOOD.replace("start = [0.0, 0.0]", "start = [inf, 0.0]"),
+        &["start", "finite"],
+    );
+    rejects(
+        &GOOD.replace("vw_max = 1.0", "vw_max = -inf"),
+        &["vw_max", "finite"],
+    );
+    rejects(
+        &GOOD.replace("[50.0, 60.0]", "[nan, 60.0]"),
+        &["targets[0]", "finite"],
+    );
+}
+
+#[test]
+fn negative_powers_radii_and_zero_antennas_are_rejected() {
+    rejects(
+        &GOOD.replace("[current]", "[params]\np_max = -5.0\n[current]"),
+        &["p_max", "> 0"],
+    );
+    rejects(
+        &GOOD.replace("[current]", "[params]\np_sense = 0.0\n[current]"),
+        &["p_sense"],
+    );
+    rejects(
+        &GOOD.replace("radius = 10.0", "radius = -1.0"),
+        &["obstacles[0].radius", ">= 0"],
+    );
+    rejects(
+        &GOOD.replace("[current]", "[params]\nantennas = 0\n[current]"),
+        &["antennas", "1..=64"],
+    );
+    rejects(
+        &GOOD.replace("[current]", "[params]\nantennas = -2\n[current]"),
+        &["antennas"],
+    );
+}
+
+#[test]
+fn start_or_end_inside_an_obstacle_is_rejected() {
+    rejects(
+        &GOOD.replace("center = [150.0, 100.0]", "center = [5.0, 5.0]"),
+        &["start", "obstacles[0]"],
+    );
+    rejects(
+        &GOOD.replace("center = [150.0, 100.0]", "center = [295.0, 301.0]"),
+        &["end", "obstacles[0]"],
+    );
+}
+
+#[test]
+fn a_layout_that_cannot_be_sensed_at_all_is_rejected() {
+    // D_s for one target (5 W, 3 dB) is 245.6 m at beta 14.8 dBm: an altitude of 300 m is out of reach.
+    rejects(
+        &GOOD.replace("[current]", "[params]\naltitude = 300.0\n[current]"),
+        &["cannot be sensed", "D_s"],
+    );
+    rejects(
+        &GOOD.replace("[current]", "[params]\ngamma_s_db = 40.0\n[current]"),
+        &["cannot be sensed"],
+    );
+}
+
+#[test]
+fn bad_generators_and_names_are_rejected() {
+    let gen_ = |body: &str| GOOD.replace("positions = [[50.0, 60.0], [120.0, 140.0]]", body);
+    rejects(
+        &gen_("kind = \"gaussian\"\ncount = 0\ncenter = [0.0, 0.0]\nsigma = 1.0"),
+        &["targets.count"],
+    );
+    rejects(
+        &gen_("kind = \"gaussian\"\ncount = 3\ncenter = [0.0, 0.0]\nsigma = -1.0"),
+        &["targets.sigma"],
+    );
+    rejects(&gen_("kind = \"spiral\""), &["targets.kind", "gaussian"]);
+    rejects(
+        &gen_("kind = \"uniform\"\ncount = 3\nmin = [10.0, 0.0]\nmax = [0.0, 5.0]"),
+        &["targets.min"],
+    );
+    rejects(&gen_("positions = []"), &["at least one target"]);
+    rejects(
+        &GOOD.replace("name = \"mine\"", "name = \"../etc\""),
+        &["name"],
+    );
+    rejects(
+        &GOOD.replace("[current]\nkind = \"wave\"", "[current]\nkind = \"tidal\""),
+        &["tidal"],
+    );
+}
+
+#[test]
+fn extends_reports_unknown_parents_and_merges_known_ones() {
+    let ext = "name = \"x\"\nextends = \"paper-default\"\n[params]\np_max = 15.0\n";
+    let def = load(ext).unwrap();
+    assert_eq!(def.scenario.params.p_max, 15.0);
+    assert_eq!(def.scenario.targets.len(), 15);
+    assert_eq!(def.scenario.params.beta_dbm, 11.79);
+    rejects("name = \"x\"\nextends = \"no-such\"\n", &["no-such"]);
+    rejects(
+        "name = \"x\"\nextends = \"paper-default\"\n[params]\nbogus = 1\n",
+        &["bogus"],
+    );
+}
+
+#[test]
+fn duplicate_names_in_a_folder_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.toml"), GOOD).unwrap();
+    std::fs::write(dir.path().join("b.toml"), GOOD).unwrap();
+    let err = load_dir(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("duplicate scenario name `mine`"), "{err}");
+    assert!(err.contains("a.toml") && err.contains("b.toml"), "{err}");
+    std::fs::write(
+        dir.path().join("b.toml"),
+        GOOD.replace("\"mine\"", "\"other\""),
+    )
+    .unwrap();
+    assert_eq!(load_dir(dir.path()).unwrap().len(), 2);
+}
+
+#[test]
+fn a_missing_file_is_an_error_not_a_panic() {
+    let err = load_file(Path::new("/no/such/scenario.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("/no/such/scenario.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+}
+
+#[test]
+fn arbitrary_garbage_never_panics() {
+    for text in [
+        "",
+        "[[[",
+        "name = 3",
+        "targets = 5",
+        "\u{0}",
+        "start = [1.0]",
+        "obstacles = 1",
+    ] {
+        assert!(load(text).is_err(), "{text:?}");
+    }
+}

@@ -1,0 +1,52 @@
+//! The command line of `sim`.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Plan and co-simulate an ISAC UAV-USV inspection mission.
+///
+/// Without a subcommand, `sim` runs the main job (`run`): plan the scenario with the paper's
+/// method, fly it in the physics world with in-loop replanning, and write `out/<scenario>/`.
+#[derive(Debug, Parser)]
+#[command(name = "sim", version, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    /// What to do; `run` when omitted.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Arguments of `run` when no subcommand is given.
+    #[command(flatten)]
+    pub run: ScenarioArgs,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Plan a scenario and fly the plan in the physics world (the default).
+    Run(ScenarioArgs),
+    /// Plan a scenario, verify the plan and write `plan.json`.
+    Plan(PlanArgs),
+    /// List the built-in scenarios.
+    List,
+}
+
+/// Which scenario, and where to write.
+#[derive(Debug, Clone, Args)]
+pub struct ScenarioArgs {
+    /// A built-in scenario by name (see `sim list`).
+    #[arg(long, value_name = "NAME", conflicts_with = "scenario_file")]
+    pub scenario: Option<String>,
+    /// A scenario file (TOML; see the README for the format).
+    #[arg(long, value_name = "PATH")]
+    pub scenario_file: Option<PathBuf>,
+    /// Output folder [default: out/<scenario>].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// Arguments of `plan`.
+#[derive(Debug, Clone, Args)]
+pub struct PlanArgs {
+    /// Scenario and output folder.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+}

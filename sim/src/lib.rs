@@ -1,0 +1,28 @@
+//! The co-simulator: command line, scenario loading and summaries. The physics world, the
+//! in-loop replanner and the recordings arrive with the planner (see the README's status).
+
+pub mod cli;
+pub mod summary;
+
+use cli::ScenarioArgs;
+use scenarios::{Definition, LoadError};
+use std::path::PathBuf;
+
+/// Loads the scenario named by `--scenario` or `--scenario-file`.
+pub fn load_scenario(args: &ScenarioArgs) -> Result<Definition, LoadError> {
+    match (&args.scenario, &args.scenario_file) {
+        (Some(name), None) => scenarios::builtin(name),
+        (None, Some(path)) => scenarios::load_file(path),
+        _ => Err(LoadError::Invalid {
+            file: "command line".into(),
+            message: "give --scenario NAME or --scenario-file PATH (see `sim list`)".into(),
+        }),
+    }
+}
+
+/// The output folder: `--out`, or `out/<scenario>`.
+pub fn out_dir(args: &ScenarioArgs, def: &Definition) -> PathBuf {
+    args.out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&def.scenario.name))
+}
