@@ -5,3 +5,7 @@
 
 pub mod conic;
 pub mod hover;
+pub mod plan;
+
+pub use hover::{HoverPlan, plan_hover};
+pub use plan::{Method, Plan};

@@ -49,4 +49,16 @@ pub struct PlanArgs {
     /// Scenario and output folder.
     #[command(flatten)]
     pub scenario: ScenarioArgs,
+    /// How far to plan: `hover` stops after hover-point selection (Section III).
+    #[arg(long, value_enum, default_value_t = Stage::Full)]
+    pub stage: Stage,
+}
+
+/// How far `plan` goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stage {
+    /// Hover-point selection only: clustering, order, refinement (P3).
+    Hover,
+    /// The complete plan: every slot's positions, beams and energy.
+    Full,
 }

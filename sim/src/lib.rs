@@ -2,6 +2,8 @@
 //! in-loop replanner and the recordings arrive with the planner (see the README's status).
 
 pub mod cli;
+pub mod output;
+pub mod report;
 pub mod summary;
 
 use cli::ScenarioArgs;

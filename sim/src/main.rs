@@ -1,7 +1,7 @@
 //! `sim`: plan and co-simulate an ISAC UAV-USV inspection mission. See `sim --help`.
 
 use clap::Parser;
-use sim::cli::{Cli, Command, ScenarioArgs};
+use sim::cli::{Cli, Command, PlanArgs, ScenarioArgs, Stage};
 use std::process::ExitCode;
 
 /// Exit status of bad input (unknown scenario, bad file, bad arguments).
@@ -14,7 +14,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::List) => list(),
         Some(Command::Run(args)) => not_yet(&args, "run"),
-        Some(Command::Plan(args)) => not_yet(&args.scenario, "plan"),
+        Some(Command::Plan(args)) => plan(&args),
         None => not_yet(&cli.run, "run"),
     }
 }
@@ -46,6 +46,33 @@ fn not_yet(args: &ScenarioArgs, what: &str) -> ExitCode {
         EXIT_FAILED,
         &format!("`{what}`: the planner is not built yet (scenario is valid)"),
     )
+}
+
+fn plan(args: &PlanArgs) -> ExitCode {
+    let def = match sim::load_scenario(&args.scenario) {
+        Ok(d) => d,
+        Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
+    };
+    let s = &def.scenario;
+    print!("{}", sim::summary::scenario_summary(s));
+    let hover = match planner::plan_hover(s, &planner::hover::plan::HoverOptions::default()) {
+        Ok(h) => h,
+        Err(e) => return fail(EXIT_FAILED, &e.to_string()),
+    };
+    print!("{}", sim::report::hover_table(&hover, s.params.slot));
+    let plan = planner::Plan::from_hover(s, planner::Method::Proposed, &hover);
+    let out = sim::out_dir(&args.scenario, &def).join("plan.json");
+    if let Err(e) = sim::output::write_json(&out, &plan) {
+        return fail(EXIT_FAILED, &e.to_string());
+    }
+    println!("wrote {}", out.display());
+    match args.stage {
+        Stage::Hover => ExitCode::SUCCESS,
+        Stage::Full => fail(
+            EXIT_FAILED,
+            "stage optimization (P4, P5) is not built yet; plan.json has no slots (use --stage hover)",
+        ),
+    }
 }
 
 fn fail(code: u8, message: &str) -> ExitCode {

@@ -1,0 +1,305 @@
+//! The hover plan: clusters (Algorithm 1) → order (Bi-TSPN) → refinement (P3), with the
+//! durations rounded up to whole slots and every constraint re-checked with the models.
+
+use super::cluster::{ClusterOptions, Clustering, cluster};
+use super::order::{Order, OrderOptions, order};
+use super::refine::{RefineError, RefineInput, RefineReport, Refined, refine};
+use models::channel::at_altitude;
+use models::signal::{distance, mrt_comm_snr, mrt_sensing_snr, rate};
+use models::thresholds::sensing_distance_for;
+use models::{CurrentField, Scenario};
+use nalgebra::Vector2;
+use serde::Serialize;
+use std::time::Instant;
+
+/// One hover point of the plan, in visiting order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoverPoint {
+    /// Refined UAV hover position `q_e` (m).
+    pub position: Vector2<f64>,
+    /// The cluster centroid it was refined from (m).
+    pub centroid: Vector2<f64>,
+    /// Targets sensed from here (scenario indices).
+    pub targets: Vec<usize>,
+    /// Whole hover slots.
+    pub hover_slots: usize,
+    /// USV position when the hover starts, `b^f_e` (m).
+    pub usv_arrive: Vector2<f64>,
+    /// USV position when the hover ends, `b^h_e` (m).
+    pub usv_leave: Vector2<f64>,
+}
+
+/// Wall-clock time of each step (ms).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct HoverTiming {
+    /// Algorithm 1.
+    pub cluster: f64,
+    /// Cost matrix and sequence.
+    pub order: f64,
+    /// P3.
+    pub refine: f64,
+}
+
+/// Output of hover-point selection (Section III).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoverPlan {
+    /// Hover points in visiting order.
+    pub points: Vec<HoverPoint>,
+    /// Whole flying slots per leg (E + 1; leg e ends at hover point e, the last at the end).
+    pub flying_slots: Vec<usize>,
+    /// UAV path length per leg (m).
+    pub path_length: Vec<f64>,
+    /// Energy estimate χ_Δ (J) at the rounded durations (eq. (chi_Delta), with the radiated
+    /// power of A.I/A.II).
+    pub estimated_energy_j: f64,
+    /// The clustering.
+    pub clustering: Clustering,
+    /// The visiting order (cost matrix, sequence).
+    pub order: Order,
+    /// P3's continuous solution, before rounding.
+    pub refined: Refined,
+    /// P3's iteration report.
+    pub refine: RefineReport,
+    /// Solve times.
+    pub timing_ms: HoverTiming,
+}
+
+impl HoverPlan {
+    /// Total mission slots.
+    pub fn total_slots(&self) -> usize {
+        self.flying_slots.iter().sum::<usize>()
+            + self.points.iter().map(|p| p.hover_slots).sum::<usize>()
+    }
+
+    /// First and last slot (1-based, inclusive) of each hover, in visiting order.
+    pub fn hover_slot_ranges(&self) -> Vec<(usize, usize)> {
+        let mut n = 0;
+        let mut out = Vec::with_capacity(self.points.len());
+        for (e, p) in self.points.iter().enumerate() {
+            n += self.flying_slots[e];
+            out.push((n + 1, n + p.hover_slots));
+            n += p.hover_slots;
+        }
+        out
+    }
+}
+
+/// Options of hover-point selection.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct HoverOptions {
+    /// Clustering options.
+    pub cluster: ClusterOptions,
+    /// Cost-matrix options.
+    pub order: OrderOptions,
+}
+
+/// Rounds a duration up to whole slots (at least one).
+fn slots(t: f64, slot: f64) -> usize {
+    ((t / slot) - 1e-9).ceil().max(1.0) as usize
+}
+
+/// Runs the three steps of Section III on a scenario.
+pub fn plan_hover(scenario: &Scenario, options: &HoverOptions) -> Result<HoverPlan, RefineError> {
+    plan_hover_with(scenario, &scenario.current, options)
+}
+
+/// As [`plan_hover`], with an explicit current model.
+pub fn plan_hover_with(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+) -> Result<HoverPlan, RefineError> {
+    let p = &scenario.params;
+    let t0 = Instant::now();
+    let clustering = cluster(p, &scenario.targets, &options.cluster);
+    let t1 = Instant::now();
+    let centroids: Vec<Vector2<f64>> = clustering.clusters.iter().map(|c| c.centroid).collect();
+    let ord = order(p, current, &scenario.start, &centroids, &scenario.end, &options.order);
+    let t2 = Instant::now();
+    let visiting: Vec<_> = ord.sequence[1..ord.sequence.len() - 1]
+        .iter()
+        .map(|&node| &clustering.clusters[node - 1])
+        .collect();
+    let input = RefineInput {
+        params: p,
+        current,
+        obstacles: &scenario.obstacles,
+        targets: &scenario.targets,
+        start: scenario.start,
+        end: scenario.end,
+        clusters: visiting.clone(),
+        order_options: options.order,
+    };
+    let (refined, report) = refine(&input)?;
+    let t3 = Instant::now();
+    let flying_slots: Vec<usize> = refined.flying_time.iter().map(|&t| slots(t, p.slot)).collect();
+    let points: Vec<HoverPoint> = visiting
+        .iter()
+        .enumerate()
+        .map(|(e, c)| HoverPoint {
+            position: refined.hover[e],
+            centroid: c.centroid,
+            targets: c.targets.clone(),
+            hover_slots: slots(refined.hover_time[e], p.slot),
+            usv_arrive: refined.usv_arrive[e],
+            usv_leave: refined.usv_leave[e],
+        })
+        .collect();
+    let rounded = Refined {
+        flying_time: flying_slots.iter().map(|&n| n as f64 * p.slot).collect(),
+        hover_time: points.iter().map(|h| h.hover_slots as f64 * p.slot).collect(),
+        ..refined.clone()
+    };
+    let estimated_energy_j = input.energy(&rounded);
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    Ok(HoverPlan {
+        points,
+        flying_slots,
+        path_length: refined.path_length.clone(),
+        estimated_energy_j,
+        clustering,
+        order: ord,
+        refined,
+        refine: report,
+        timing_ms: HoverTiming { cluster: ms(t0, t1), order: ms(t1, t2), refine: ms(t2, t3) },
+    })
+}
+
+/// Re-checks a hover plan against the constraints P3 was given, with the models only (not the
+/// solver's numbers). Returns one line per violation; empty when the plan is feasible.
+pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
+    let p = &scenario.params;
+    let tol = 1e-6;
+    let mut bad = Vec::new();
+    let mut served = vec![0usize; scenario.targets.len()];
+    for (e, hp) in plan.points.iter().enumerate() {
+        let q = at_altitude(p, &hp.position);
+        let n = hp.targets.len();
+        if n > p.z_max {
+            bad.push(format!("hover {e}: {n} targets > Z = {}", p.z_max));
+        }
+        let ds = sensing_distance_for(p, n);
+        for &k in &hp.targets {
+            served[k] += 1;
+            let d = distance(&q, &scenario.targets[k]);
+            if d > ds * (1.0 + tol) {
+                bad.push(format!("hover {e}: target {k} at {d:.2} m beyond D_s = {ds:.2} m"));
+            }
+            let snr = mrt_sensing_snr(p, p.p_sense / n as f64, d);
+            let total = snr * hp.hover_slots as f64;
+            if total < p.gamma_s_total() * (1.0 - tol) {
+                bad.push(format!(
+                    "hover {e}: target {k} accumulates SNR {total:.3} < Γ_s^total {:.3}",
+                    p.gamma_s_total()
+                ));
+            }
+        }
+        for (label, b) in [("arrive", &hp.usv_arrive), ("leave", &hp.usv_leave)] {
+            let r = rate(mrt_comm_snr(p, p.p_comm, distance(&q, b), 1.0));
+            if r < p.gamma_c * (1.0 - tol) {
+                bad.push(format!("hover {e}: rate {r:.3} at USV {label} below Γ_c = {}", p.gamma_c));
+            }
+            for (i, o) in scenario.obstacles.iter().enumerate() {
+                if o.clearance(b) < -tol {
+                    bad.push(format!("hover {e}: USV {label} inside obstacle {i}"));
+                }
+            }
+        }
+    }
+    for (k, &s) in served.iter().enumerate() {
+        if s != 1 {
+            bad.push(format!("target {k} served {s} times"));
+        }
+    }
+    // Speeds over each leg at the rounded durations.
+    let e_count = plan.points.len();
+    let mut usv_prev = scenario.start;
+    let mut uav_prev = scenario.start;
+    for e in 0..=e_count {
+        let t = plan.flying_slots[e] as f64 * p.slot;
+        let (uav_to, usv_to) = if e < e_count {
+            (plan.points[e].position, plan.points[e].usv_arrive)
+        } else {
+            (scenario.end, scenario.end)
+        };
+        let v_uav = plan.path_length[e].max((uav_to - uav_prev).norm()) / t;
+        if v_uav > p.v_uav_max * (1.0 + tol) {
+            bad.push(format!("leg {e}: UAV speed {v_uav:.2} m/s above {}", p.v_uav_max));
+        }
+        let v_usv = (usv_to - usv_prev).norm() / t;
+        if v_usv > p.v_usv_max * (1.0 + tol) {
+            bad.push(format!("leg {e}: USV speed {v_usv:.2} m/s above {}", p.v_usv_max));
+        }
+        if e < e_count {
+            let hp = &plan.points[e];
+            let th = hp.hover_slots as f64 * p.slot;
+            let v_h = (hp.usv_leave - hp.usv_arrive).norm() / th;
+            if v_h > p.v_usv_max * (1.0 + tol) {
+                bad.push(format!("hover {e}: USV speed {v_h:.2} m/s above {}", p.v_usv_max));
+            }
+            usv_prev = hp.usv_leave;
+            uav_prev = hp.position;
+        }
+    }
+    bad
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(name: &str) -> (Scenario, HoverPlan) {
+        let s = scenarios::builtin(name).unwrap().scenario;
+        let h = plan_hover(&s, &HoverOptions::default()).unwrap();
+        (s, h)
+    }
+
+    #[test]
+    fn builtin_hover_plans_satisfy_their_constraints() {
+        for name in ["paper-default", "wave3", "wave-3", "gs5", "pmax15", "k32"] {
+            let (s, h) = plan(name);
+            let bad = check_hover_plan(&s, &h);
+            assert!(bad.is_empty(), "{name}: {bad:?}");
+            assert!(h.points.len() >= s.targets.len().div_ceil(s.params.z_max));
+            eprintln!(
+                "{name}: E={} slots={} energy={:.1} kJ iters={} {:?} ms={:?}",
+                h.points.len(),
+                h.total_slots(),
+                h.estimated_energy_j / 1e3,
+                h.refine.iterations,
+                h.refine.stop,
+                h.timing_ms
+            );
+        }
+    }
+
+    #[test]
+    fn the_objective_never_increases_across_sca_iterations() {
+        for name in ["paper-default", "wave-3", "k56"] {
+            let (_, h) = plan(name);
+            let hist = &h.refine.objective_history;
+            assert!(hist.len() >= 2, "{name}: at least one step");
+            for w in hist.windows(2) {
+                assert!(w[1] <= w[0] + 1e-9 * w[0], "{name}: {hist:?}");
+            }
+            assert!(hist.last().unwrap() < &hist[0], "{name}: refinement improves on the start");
+        }
+    }
+
+    #[test]
+    fn a_single_target_hovers_ceil_of_total_over_per_slot_snr() {
+        for (target, beta) in [([150.0, 150.0], 11.79), ([40.0, 260.0], 11.79), ([150.0, 150.0], 8.0)] {
+            let mut s = scenarios::builtin("paper-default").unwrap().scenario;
+            s.targets = vec![Vector2::new(target[0], target[1])];
+            s.params.beta_dbm = beta;
+            let h = plan_hover(&s, &HoverOptions::default()).unwrap();
+            assert!(check_hover_plan(&s, &h).is_empty());
+            assert_eq!(h.points.len(), 1);
+            let hp = &h.points[0];
+            let d = distance(&at_altitude(&s.params, &hp.position), &s.targets[0]);
+            let gamma = mrt_sensing_snr(&s.params, s.params.p_sense, d);
+            let want = (s.params.gamma_s_total() / gamma).ceil().max(1.0) as usize;
+            assert_eq!(hp.hover_slots, want, "target {target:?}, beta {beta}: γ = {gamma}");
+        }
+    }
+}

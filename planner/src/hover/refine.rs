@@ -1,0 +1,475 @@
+//! Hover-point refinement and time allocation, problem (P3) of the paper (Section III-B-3).
+//!
+//! Given the clusters in visiting order, P3 chooses the refined hover positions `q_e`, the USV's
+//! stage end points `b^f_e` (where it is when the UAV starts hovering) and `b^h_e` (when the UAV
+//! leaves), the flying durations `t^f_e` and hovering durations `t^h_e`, minimizing the energy
+//! `χ_Δ` of eq. (chi_Delta) with average speeds per stage. Constraints: the sensing reach
+//! (sensingconstraint) and hover time (timeconstraint) of every served target, the
+//! communication distance `D_c(Γ_c, p_c)` at both stage ends (comconstraint), the speed limits,
+//! and the USV's stage end points outside every obstacle (p0-3).
+//!
+//! ## Formulation
+//!
+//! The paper writes P3 in average speeds `v̄` and linearizes the bilinear kinematics
+//! `‖q_e − q_{e−1}‖ = v̄ t` ((xin5), (xin6)) and objective terms such as `v̄² t`. We use the
+//! *path length* `L_e = v̄_uav,e t^f_e` and the USV displacement `Δb` as variables instead, the
+//! same problem after a change of variables in which those constraints and terms become exactly
+//! convex (`‖q_e − q_{e−1}‖ ≤ L_e ≤ v_max t`, `L²/t`, `L³/t²`, `‖Δb − t v̄_w‖²/t`), so no
+//! linearization is needed for them. The one essential non-convexity is the induced-power term,
+//! handled with the paper's ξ trick (xi2)–(hov7) in perspective form: with `ζ = t ξ`,
+//! `1/ξ² ≤ ξ² + v̄²/v0²` becomes `t⁴/ζ² ≤ ζ² + L²/v0²`, whose right-hand side is replaced by its
+//! first-order lower bound `g` at the previous iterate (an inner approximation, as in (hov7)).
+//! The current along each USV leg is sampled on segments of `d_wat` at the previous iterate.
+//! Obstacle keep-out of the stage end points is linearized (a supporting half-plane, inner).
+//!
+//! Each SCA step is accepted through a backtracking line search on the *true* χ_Δ (evaluated
+//! with the models, the current resampled), so the objective never increases. The loop stops when
+//! the relative change falls below ε or at an iteration cap, and reports which.
+//!
+//! Energy includes, besides χ_Δ's propulsion and USV terms, the radiated power of assumptions
+//! A.I and A.II (`p_c` while flying, `p_c + p_s` while hovering), so that the estimate is
+//! comparable with the final plan's accounting.
+
+use super::cluster::Cluster;
+use super::order::{OrderOptions, usv_cruise_speed};
+use crate::conic::{Affine, Problem, SolveError, Var, c, v};
+use models::signal::mrt_sensing_snr;
+use models::thresholds::{comm_distance, horizontal_reach, sensing_distance_for};
+use models::uav_power::{induced_factor, parasite_coefficient, uav_propulsion_power};
+use models::{CurrentField, Obstacle, Params};
+use nalgebra::Vector2;
+use serde::Serialize;
+
+/// Why the SCA loop stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "kebab-case")]
+pub enum StopReason {
+    /// Relative objective change below ε.
+    Converged {
+        /// The last relative change.
+        change: f64,
+    },
+    /// No step along the SCA direction lowered the true objective (a stationary point).
+    NoDescent,
+    /// The iteration cap was reached.
+    IterationCap,
+}
+
+/// The continuous solution of P3.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Refined {
+    /// Refined hover positions `q_e` (m), in visiting order.
+    pub hover: Vec<Vector2<f64>>,
+    /// USV position when hovering starts, `b^f_e` (m).
+    pub usv_arrive: Vec<Vector2<f64>>,
+    /// USV position when hovering ends, `b^h_e` (m).
+    pub usv_leave: Vec<Vector2<f64>>,
+    /// Flying durations `t^f_e` (s), one per leg (E + 1 legs; the last ends at the end point).
+    pub flying_time: Vec<f64>,
+    /// Hovering durations `t^h_e` (s).
+    pub hover_time: Vec<f64>,
+    /// UAV path lengths `L_e = v̄_uav,e t^f_e` (m), at least the straight distance.
+    pub path_length: Vec<f64>,
+}
+
+/// Report of the SCA loop.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RefineReport {
+    /// SCA iterations run.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// True objective χ_Δ (J) at the start and after every accepted step.
+    pub objective_history: Vec<f64>,
+}
+
+/// A P3 failure: the stage and the solver status.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RefineError {
+    /// The convex subproblem failed.
+    #[error("hover refinement (P3), SCA iteration {iteration}: {source}")]
+    Solve {
+        /// SCA iteration.
+        iteration: usize,
+        /// Solver error with status.
+        #[source]
+        source: SolveError,
+    },
+    /// No feasible starting point exists.
+    #[error("hover refinement (P3): {0}")]
+    Infeasible(String),
+}
+
+/// Inputs of P3 that stay fixed over the iterations.
+pub struct RefineInput<'a> {
+    /// Parameters.
+    pub params: &'a Params,
+    /// Current model.
+    pub current: &'a dyn CurrentField,
+    /// Obstacles.
+    pub obstacles: &'a [Obstacle],
+    /// Target positions.
+    pub targets: &'a [Vector2<f64>],
+    /// Start of both vehicles.
+    pub start: Vector2<f64>,
+    /// End of both vehicles.
+    pub end: Vector2<f64>,
+    /// Clusters in visiting order.
+    pub clusters: Vec<&'a Cluster>,
+    /// Water resolution of the current sampling.
+    pub order_options: OrderOptions,
+}
+
+/// Largest number of SCA iterations.
+pub const MAX_ITERATIONS: usize = 40;
+
+impl RefineInput<'_> {
+    fn e(&self) -> usize {
+        self.clusters.len()
+    }
+
+    /// USV legs in time order: (from, to, duration) for flying leg 0, hover 0, flying leg 1, ...
+    fn usv_legs(&self, x: &Refined) -> Vec<(Vector2<f64>, Vector2<f64>, f64)> {
+        let mut legs = Vec::with_capacity(2 * self.e() + 1);
+        for e in 0..=self.e() {
+            let from = if e == 0 { self.start } else { x.usv_leave[e - 1] };
+            let to = if e < self.e() { x.usv_arrive[e] } else { self.end };
+            legs.push((from, to, x.flying_time[e]));
+            if e < self.e() {
+                legs.push((x.usv_arrive[e], x.usv_leave[e], x.hover_time[e]));
+            }
+        }
+        legs
+    }
+
+    /// Mean current `v̄_w` and mean squared speed along a straight leg, sampled on `d_wat`
+    /// segments at their start points (eq. (cost)).
+    fn current_stats(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> (Vector2<f64>, f64) {
+        let d = (to - from).norm();
+        let n = (d / self.order_options.water_resolution).ceil().max(1.0) as usize;
+        let mut mean = Vector2::zeros();
+        let mut m2 = 0.0;
+        for k in 0..n {
+            let b = from + (to - from) * (k as f64 / n as f64);
+            let w = self.current.velocity_at(&b, 0.0);
+            mean += w;
+            m2 += w.norm_squared();
+        }
+        (mean / n as f64, m2 / n as f64)
+    }
+
+    /// USV energy of one leg with the current sampled along it:
+    /// `Σ_k (t/N) α ‖Δ/t − v_w(b_k)‖²`.
+    fn usv_leg_energy(&self, from: &Vector2<f64>, to: &Vector2<f64>, t: f64) -> f64 {
+        let (mean, m2) = self.current_stats(from, to);
+        let delta = to - from;
+        let a = self.params.alpha;
+        a * ((delta - mean * t).norm_squared() / t + t * (m2 - mean.norm_squared()))
+    }
+
+    /// Radiated power while hovering over hover point `e` (A.I, A.II).
+    fn hover_radio(&self) -> f64 {
+        self.params.p_comm + self.params.p_sense
+    }
+
+    /// The true energy χ_Δ (J) of a point, evaluated with the models.
+    pub fn energy(&self, x: &Refined) -> f64 {
+        let p = self.params;
+        let mut total = 0.0;
+        for e in 0..=self.e() {
+            let t = x.flying_time[e];
+            total += t * (uav_propulsion_power(p, x.path_length[e] / t) + p.p_comm);
+        }
+        for &t in &x.hover_time {
+            total += t * (p.hover_power() + self.hover_radio());
+        }
+        for (from, to, t) in self.usv_legs(x) {
+            total += self.usv_leg_energy(&from, &to, t);
+        }
+        total
+    }
+
+    /// `C_e` such that the MRT sensing SNR of a target of cluster `e` at distance `d` is
+    /// `C_e / d⁴` (power `p_s / n_e`, A.II).
+    fn sensing_constant(&self, e: usize) -> f64 {
+        let n = self.clusters[e].targets.len();
+        mrt_sensing_snr(self.params, self.params.p_sense / n as f64, 1.0)
+    }
+
+    /// Horizontal sensing reach of cluster `e`.
+    fn reach(&self, e: usize) -> f64 {
+        let n = self.clusters[e].targets.len();
+        horizontal_reach(self.params, sensing_distance_for(self.params, n)).unwrap_or(0.0)
+    }
+
+    /// Horizontal communication reach `sqrt(D_c(Γ_c, p_c)² − H²)`.
+    fn comm_reach(&self) -> f64 {
+        let p = self.params;
+        horizontal_reach(p, comm_distance(p, p.gamma_c, p.p_comm)).unwrap_or(0.0)
+    }
+
+    /// Hover time (s) the targets of cluster `e` need from position `q` (timeconstraint).
+    pub fn required_hover_time(&self, e: usize, q: &Vector2<f64>) -> f64 {
+        let ce = self.sensing_constant(e);
+        let h2 = self.params.altitude.powi(2);
+        self.clusters[e]
+            .targets
+            .iter()
+            .map(|&k| {
+                let d2 = (q - self.targets[k]).norm_squared() + h2;
+                self.params.gamma_s_total() * d2 * d2 / ce
+            })
+            .fold(self.params.slot, f64::max)
+    }
+}
+
+/// Pushes `b` out of every obstacle it lies in (radially, with a small margin).
+fn outside_obstacles(obstacles: &[Obstacle], mut b: Vector2<f64>) -> Vector2<f64> {
+    for _ in 0..4 {
+        for o in obstacles {
+            if o.clearance(&b) < 0.0 {
+                let d = b - o.center;
+                let dir = if d.norm() > 1e-9 { d / d.norm() } else { Vector2::new(1.0, 0.0) };
+                b = o.center + dir * (o.radius + 0.5);
+            }
+        }
+    }
+    b
+}
+
+/// The starting point of the SCA: centroids as hover points, the USV right below the UAV
+/// (pushed out of obstacles), hover times from (timeconstraint) at the centroids, flying times
+/// at the team's cruise speed.
+pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
+    let p = input.params;
+    let e_count = input.e();
+    let hover: Vec<Vector2<f64>> = input.clusters.iter().map(|c| c.centroid).collect();
+    let usv: Vec<Vector2<f64>> =
+        hover.iter().map(|q| outside_obstacles(input.obstacles, *q)).collect();
+    let comm = input.comm_reach();
+    for (e, (q, b)) in hover.iter().zip(&usv).enumerate() {
+        if (q - b).norm() > comm {
+            return Err(RefineError::Infeasible(format!(
+                "hover point {e} at [{:.1}, {:.1}]: no USV position outside the obstacles is \
+                 within the communication reach {comm:.1} m",
+                q.x, q.y
+            )));
+        }
+    }
+    let cruise = usv_cruise_speed(p);
+    let mut flying_time = Vec::with_capacity(e_count + 1);
+    let mut path_length = Vec::with_capacity(e_count + 1);
+    for e in 0..=e_count {
+        let from_q = if e == 0 { input.start } else { hover[e - 1] };
+        let to_q = if e < e_count { hover[e] } else { input.end };
+        let from_b = if e == 0 { input.start } else { usv[e - 1] };
+        let to_b = if e < e_count { usv[e] } else { input.end };
+        let dq = (to_q - from_q).norm();
+        let db = (to_b - from_b).norm();
+        let t = (dq.max(db) / cruise).max(db / (0.9 * p.v_usv_max)).max(p.slot);
+        flying_time.push(t);
+        path_length.push(dq);
+    }
+    let hover_time = (0..e_count).map(|e| input.required_hover_time(e, &hover[e])).collect();
+    Ok(Refined {
+        hover,
+        usv_arrive: usv.clone(),
+        usv_leave: usv,
+        flying_time,
+        hover_time,
+        path_length,
+    })
+}
+
+/// Variable indices of one SCA subproblem.
+struct Vars {
+    q: Vec<[Var; 2]>,
+    bf: Vec<[Var; 2]>,
+    bh: Vec<[Var; 2]>,
+    tf: Vec<Var>,
+    th: Vec<Var>,
+    l: Vec<Var>,
+}
+
+fn xy(v2: &[Var; 2]) -> [Affine; 2] {
+    [v(v2[0]), v(v2[1])]
+}
+
+fn point_or(vars: Option<&[Var; 2]>, fixed: &Vector2<f64>) -> [Affine; 2] {
+    match vars {
+        Some(v2) => xy(v2),
+        None => [c(fixed.x), c(fixed.y)],
+    }
+}
+
+fn minus(a: &[Affine; 2], b: &[Affine; 2]) -> [Affine; 2] {
+    [a[0].clone() - b[0].clone(), a[1].clone() - b[1].clone()]
+}
+
+/// Builds the convex subproblem of P3 around `x`.
+fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
+    let p = input.params;
+    let e_count = input.e();
+    let mut pr = Problem::new();
+    let q: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("q", 2).try_into().unwrap()).collect();
+    let bf: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("b_f", 2).try_into().unwrap()).collect();
+    let bh: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("b_h", 2).try_into().unwrap()).collect();
+    let tf = pr.vars("t_f", e_count + 1);
+    let th = pr.vars("t_h", e_count);
+    let l = pr.vars("L", e_count + 1);
+    let scale = 1e-3; // objective in kJ
+    let u_quad = 3.0 * p.u0 / (p.u_tip * p.u_tip);
+    let c3 = parasite_coefficient(p);
+    let h = p.altitude;
+
+    // Flying legs: UAV energy t (U0 + p_c) + 3 U0/U² L²/t + c3 L³/t² + U1 ζ.
+    for e in 0..=e_count {
+        let from = point_or(if e == 0 { None } else { Some(&q[e - 1]) }, &input.start);
+        let to = point_or(if e < e_count { Some(&q[e]) } else { None }, &input.end);
+        let d = minus(&to, &from);
+        pr.soc(vec![v(l[e]), d[0].clone(), d[1].clone()]); // L ≥ ‖q_e − q_{e−1}‖
+        pr.le(v(l[e]), v(tf[e]) * p.v_uav_max); // speed limit
+        pr.nonneg(v(tf[e]) - p.slot); // at least one slot
+        let wq = pr.var("w_quad");
+        pr.rotated_soc(v(wq), v(tf[e]), vec![v(l[e])]); // L² ≤ w t
+        let wc = pr.var("w_cubic");
+        pr.power(1.0 / 3.0, v(wc), v(tf[e]), v(l[e])); // L³ ≤ w t²
+        // ξ trick (xi2)-(hov7) in perspective form: t² ≤ ζ s, s² ≤ g(ζ, L).
+        let zeta = pr.var("zeta");
+        let s = pr.var("s_xi");
+        let t0 = x.flying_time[e];
+        let l0 = x.path_length[e];
+        let z0 = t0 * induced_factor(p, l0 / t0);
+        let g = v(zeta) * (2.0 * z0) - z0 * z0 + (v(l[e]) * (2.0 * l0) - l0 * l0) * (1.0 / (p.v0 * p.v0));
+        pr.rotated_soc(v(zeta), v(s), vec![v(tf[e])]);
+        pr.rotated_soc(g, c(1.0), vec![v(s)]);
+        let energy = v(tf[e]) * (p.u0 + p.p_comm) + v(wq) * u_quad + v(wc) * c3 + v(zeta) * p.u1;
+        pr.minimize(&(energy * scale));
+    }
+
+    // Hover points: time, reach, sensing time, communication at both ends, obstacles.
+    let comm = input.comm_reach();
+    for e in 0..e_count {
+        pr.nonneg(v(th[e]) - p.slot);
+        pr.minimize(&(v(th[e]) * ((p.hover_power() + input.hover_radio()) * scale)));
+        let ce = input.sensing_constant(e);
+        let r = pr.var("sqrt_t_h");
+        pr.rotated_soc(v(th[e]), c(1.0), vec![v(r)]); // r² ≤ t_h
+        let k_lin = (ce / p.gamma_s_total()).sqrt();
+        let reach = input.reach(e);
+        for &k in &input.clusters[e].targets {
+            let t = input.targets[k];
+            let d = [v(q[e][0]) - t.x, v(q[e][1]) - t.y];
+            pr.soc(vec![c(reach), d[0].clone(), d[1].clone()]); // (sensingconstraint)
+            // (timeconstraint): Γ d⁴ / C ≤ t_h  ⇔  ‖q − t‖² + H² ≤ sqrt(C/Γ) sqrt(t_h).
+            pr.rotated_soc(v(r) * k_lin - h * h, c(1.0), d.to_vec());
+        }
+        for b in [&bf[e], &bh[e]] {
+            let d = minus(&xy(&q[e]), &xy(b));
+            pr.soc(vec![c(comm), d[0].clone(), d[1].clone()]); // (comconstraint)
+        }
+        for (b, b0) in [(&bf[e], &x.usv_arrive[e]), (&bh[e], &x.usv_leave[e])] {
+            for o in input.obstacles {
+                let n = b0 - o.center;
+                let n = if n.norm() > 1e-9 { n / n.norm() } else { Vector2::new(1.0, 0.0) };
+                // n̂ · (b − o) ≥ r: a supporting half-plane of the keep-out circle.
+                pr.nonneg(
+                    v(b[0]) * n.x + v(b[1]) * n.y - (n.x * o.center.x + n.y * o.center.y) - o.radius,
+                );
+            }
+        }
+    }
+
+    // USV legs: energy α (‖Δ − t v̄_w‖²/t + t (m2 − ‖v̄_w‖²)), speed limit.
+    let legs = input.usv_legs(x);
+    let mut leg = 0;
+    for e in 0..=e_count {
+        let from = point_or(if e == 0 { None } else { Some(&bh[e - 1]) }, &input.start);
+        let to = point_or(if e < e_count { Some(&bf[e]) } else { None }, &input.end);
+        let mut spans = vec![(from, to, tf[e])];
+        if e < e_count {
+            spans.push((xy(&bf[e]), xy(&bh[e]), th[e]));
+        }
+        for (from, to, t) in spans {
+            let (mean, m2) = input.current_stats(&legs[leg].0, &legs[leg].1);
+            leg += 1;
+            let d = minus(&to, &from);
+            pr.soc(vec![v(t) * p.v_usv_max, d[0].clone(), d[1].clone()]);
+            let w = pr.var("w_usv");
+            let rel = vec![d[0].clone() - v(t) * mean.x, d[1].clone() - v(t) * mean.y];
+            pr.rotated_soc(v(w), v(t), rel);
+            let energy = v(w) * p.alpha + v(t) * (p.alpha * (m2 - mean.norm_squared()));
+            pr.minimize(&(energy * scale));
+        }
+    }
+    (pr, Vars { q, bf, bh, tf, th, l })
+}
+
+fn read(sol: &crate::conic::Solution, vars: &Vars) -> Refined {
+    let pt = |v2: &[Var; 2]| Vector2::new(sol.get(v2[0]), sol.get(v2[1]));
+    Refined {
+        hover: vars.q.iter().map(pt).collect(),
+        usv_arrive: vars.bf.iter().map(pt).collect(),
+        usv_leave: vars.bh.iter().map(pt).collect(),
+        flying_time: vars.tf.iter().map(|&t| sol.get(t)).collect(),
+        hover_time: vars.th.iter().map(|&t| sol.get(t)).collect(),
+        path_length: vars.l.iter().map(|&t| sol.get(t).max(0.0)).collect(),
+    }
+}
+
+fn blend(a: &Refined, b: &Refined, lambda: f64) -> Refined {
+    let mix = |x: &f64, y: &f64| x + lambda * (y - x);
+    let mixv = |x: &Vector2<f64>, y: &Vector2<f64>| x + (y - x) * lambda;
+    Refined {
+        hover: a.hover.iter().zip(&b.hover).map(|(x, y)| mixv(x, y)).collect(),
+        usv_arrive: a.usv_arrive.iter().zip(&b.usv_arrive).map(|(x, y)| mixv(x, y)).collect(),
+        usv_leave: a.usv_leave.iter().zip(&b.usv_leave).map(|(x, y)| mixv(x, y)).collect(),
+        flying_time: a.flying_time.iter().zip(&b.flying_time).map(|(x, y)| mix(x, y)).collect(),
+        hover_time: a.hover_time.iter().zip(&b.hover_time).map(|(x, y)| mix(x, y)).collect(),
+        path_length: a.path_length.iter().zip(&b.path_length).map(|(x, y)| mix(x, y)).collect(),
+    }
+}
+
+/// Runs the SCA of P3 from [`initial_point`].
+pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), RefineError> {
+    let mut x = initial_point(input)?;
+    let mut j = input.energy(&x);
+    let mut history = vec![j];
+    let eps = input.params.epsilon;
+    for iteration in 1..=MAX_ITERATIONS {
+        let (problem, vars) = subproblem(input, &x);
+        let sol = problem.solve().map_err(|source| RefineError::Solve { iteration, source })?;
+        let candidate = read(&sol, &vars);
+        // Backtracking on the true objective: every blend of two points that satisfy the
+        // subproblem built at `x` satisfies the original constraints, so feasibility holds.
+        let mut accepted = None;
+        let mut lambda = 1.0;
+        while lambda >= 1.0 / 64.0 {
+            let trial = if lambda == 1.0 { candidate.clone() } else { blend(&x, &candidate, lambda) };
+            let jt = input.energy(&trial);
+            if jt <= j {
+                accepted = Some((trial, jt));
+                break;
+            }
+            lambda /= 2.0;
+        }
+        let Some((next, jn)) = accepted else {
+            return Ok((x, RefineReport { iterations: iteration, stop: StopReason::NoDescent, objective_history: history }));
+        };
+        let change = (j - jn) / j.abs().max(1e-12);
+        x = next;
+        j = jn;
+        history.push(j);
+        if change < eps {
+            return Ok((
+                x,
+                RefineReport {
+                    iterations: iteration,
+                    stop: StopReason::Converged { change },
+                    objective_history: history,
+                },
+            ));
+        }
+    }
+    Ok((x, RefineReport { iterations: MAX_ITERATIONS, stop: StopReason::IterationCap, objective_history: history }))
+}
