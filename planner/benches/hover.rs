@@ -17,7 +17,9 @@ center = [300.0, 300.0]
 sigma = 150.0
 seed = 7
 "#;
-    scenarios::load_str(text, "k200", std::path::Path::new(".")).unwrap().scenario
+    scenarios::load_str(text, "k200", std::path::Path::new("."))
+        .unwrap()
+        .scenario
 }
 
 fn bench(c: &mut Criterion) {

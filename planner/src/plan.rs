@@ -241,7 +241,10 @@ impl Plan {
                 })
                 .collect(),
             slots: Vec::new(),
-            energy_kj: EnergyKj { total: estimate, ..EnergyKj::default() },
+            energy_kj: EnergyKj {
+                total: estimate,
+                ..EnergyKj::default()
+            },
             hover_estimate_kj: estimate,
             solve_ms: SolveMs {
                 cluster: t.cluster,

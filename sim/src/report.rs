@@ -15,7 +15,11 @@ pub fn hover_table(h: &HoverPlan, slot: f64) -> String {
     let solver = match &h.order.method {
         OrderMethod::HeldKarp => "exact (Held-Karp)".to_string(),
         OrderMethod::Heuristic { gap, lower_bound } => {
-            format!("heuristic, gap {:.2}% to bound {:.1} kJ", gap * 100.0, lower_bound / 1e3)
+            format!(
+                "heuristic, gap {:.2}% to bound {:.1} kJ",
+                gap * 100.0,
+                lower_bound / 1e3
+            )
         }
     };
     let _ = writeln!(

@@ -114,7 +114,14 @@ pub fn plan_hover_with(
     let clustering = cluster(p, &scenario.targets, &options.cluster);
     let t1 = Instant::now();
     let centroids: Vec<Vector2<f64>> = clustering.clusters.iter().map(|c| c.centroid).collect();
-    let ord = order(p, current, &scenario.start, &centroids, &scenario.end, &options.order);
+    let ord = order(
+        p,
+        current,
+        &scenario.start,
+        &centroids,
+        &scenario.end,
+        &options.order,
+    );
     let t2 = Instant::now();
     let visiting: Vec<_> = ord.sequence[1..ord.sequence.len() - 1]
         .iter()
@@ -132,7 +139,11 @@ pub fn plan_hover_with(
     };
     let (refined, report) = refine(&input)?;
     let t3 = Instant::now();
-    let flying_slots: Vec<usize> = refined.flying_time.iter().map(|&t| slots(t, p.slot)).collect();
+    let flying_slots: Vec<usize> = refined
+        .flying_time
+        .iter()
+        .map(|&t| slots(t, p.slot))
+        .collect();
     let points: Vec<HoverPoint> = visiting
         .iter()
         .enumerate()
@@ -147,7 +158,10 @@ pub fn plan_hover_with(
         .collect();
     let rounded = Refined {
         flying_time: flying_slots.iter().map(|&n| n as f64 * p.slot).collect(),
-        hover_time: points.iter().map(|h| h.hover_slots as f64 * p.slot).collect(),
+        hover_time: points
+            .iter()
+            .map(|h| h.hover_slots as f64 * p.slot)
+            .collect(),
         ..refined.clone()
     };
     let estimated_energy_j = input.energy(&rounded);
@@ -161,7 +175,11 @@ pub fn plan_hover_with(
         order: ord,
         refined,
         refine: report,
-        timing_ms: HoverTiming { cluster: ms(t0, t1), order: ms(t1, t2), refine: ms(t2, t3) },
+        timing_ms: HoverTiming {
+            cluster: ms(t0, t1),
+            order: ms(t1, t2),
+            refine: ms(t2, t3),
+        },
     })
 }
 
@@ -183,7 +201,9 @@ pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
             served[k] += 1;
             let d = distance(&q, &scenario.targets[k]);
             if d > ds * (1.0 + tol) {
-                bad.push(format!("hover {e}: target {k} at {d:.2} m beyond D_s = {ds:.2} m"));
+                bad.push(format!(
+                    "hover {e}: target {k} at {d:.2} m beyond D_s = {ds:.2} m"
+                ));
             }
             let snr = mrt_sensing_snr(p, p.p_sense / n as f64, d);
             let total = snr * hp.hover_slots as f64;
@@ -197,7 +217,10 @@ pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
         for (label, b) in [("arrive", &hp.usv_arrive), ("leave", &hp.usv_leave)] {
             let r = rate(mrt_comm_snr(p, p.p_comm, distance(&q, b), 1.0));
             if r < p.gamma_c * (1.0 - tol) {
-                bad.push(format!("hover {e}: rate {r:.3} at USV {label} below Γ_c = {}", p.gamma_c));
+                bad.push(format!(
+                    "hover {e}: rate {r:.3} at USV {label} below Γ_c = {}",
+                    p.gamma_c
+                ));
             }
             for (i, o) in scenario.obstacles.iter().enumerate() {
                 if o.clearance(b) < -tol {
@@ -224,18 +247,27 @@ pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
         };
         let v_uav = plan.path_length[e].max((uav_to - uav_prev).norm()) / t;
         if v_uav > p.v_uav_max * (1.0 + tol) {
-            bad.push(format!("leg {e}: UAV speed {v_uav:.2} m/s above {}", p.v_uav_max));
+            bad.push(format!(
+                "leg {e}: UAV speed {v_uav:.2} m/s above {}",
+                p.v_uav_max
+            ));
         }
         let v_usv = (usv_to - usv_prev).norm() / t;
         if v_usv > p.v_usv_max * (1.0 + tol) {
-            bad.push(format!("leg {e}: USV speed {v_usv:.2} m/s above {}", p.v_usv_max));
+            bad.push(format!(
+                "leg {e}: USV speed {v_usv:.2} m/s above {}",
+                p.v_usv_max
+            ));
         }
         if e < e_count {
             let hp = &plan.points[e];
             let th = hp.hover_slots as f64 * p.slot;
             let v_h = (hp.usv_leave - hp.usv_arrive).norm() / th;
             if v_h > p.v_usv_max * (1.0 + tol) {
-                bad.push(format!("hover {e}: USV speed {v_h:.2} m/s above {}", p.v_usv_max));
+                bad.push(format!(
+                    "hover {e}: USV speed {v_h:.2} m/s above {}",
+                    p.v_usv_max
+                ));
             }
             usv_prev = hp.usv_leave;
             uav_prev = hp.position;
@@ -282,13 +314,20 @@ mod tests {
             for w in hist.windows(2) {
                 assert!(w[1] <= w[0] + 1e-9 * w[0], "{name}: {hist:?}");
             }
-            assert!(hist.last().unwrap() < &hist[0], "{name}: refinement improves on the start");
+            assert!(
+                hist.last().unwrap() < &hist[0],
+                "{name}: refinement improves on the start"
+            );
         }
     }
 
     #[test]
     fn a_single_target_hovers_ceil_of_total_over_per_slot_snr() {
-        for (target, beta) in [([150.0, 150.0], 11.79), ([40.0, 260.0], 11.79), ([150.0, 150.0], 8.0)] {
+        for (target, beta) in [
+            ([150.0, 150.0], 11.79),
+            ([40.0, 260.0], 11.79),
+            ([150.0, 150.0], 8.0),
+        ] {
             let mut s = scenarios::builtin("paper-default").unwrap().scenario;
             s.targets = vec![Vector2::new(target[0], target[1])];
             s.params.beta_dbm = beta;
@@ -299,7 +338,10 @@ mod tests {
             let d = distance(&at_altitude(&s.params, &hp.position), &s.targets[0]);
             let gamma = mrt_sensing_snr(&s.params, s.params.p_sense, d);
             let want = (s.params.gamma_s_total() / gamma).ceil().max(1.0) as usize;
-            assert_eq!(hp.hover_slots, want, "target {target:?}, beta {beta}: γ = {gamma}");
+            assert_eq!(
+                hp.hover_slots, want,
+                "target {target:?}, beta {beta}: γ = {gamma}"
+            );
         }
     }
 }

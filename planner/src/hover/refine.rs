@@ -132,8 +132,16 @@ impl RefineInput<'_> {
     fn usv_legs(&self, x: &Refined) -> Vec<(Vector2<f64>, Vector2<f64>, f64)> {
         let mut legs = Vec::with_capacity(2 * self.e() + 1);
         for e in 0..=self.e() {
-            let from = if e == 0 { self.start } else { x.usv_leave[e - 1] };
-            let to = if e < self.e() { x.usv_arrive[e] } else { self.end };
+            let from = if e == 0 {
+                self.start
+            } else {
+                x.usv_leave[e - 1]
+            };
+            let to = if e < self.e() {
+                x.usv_arrive[e]
+            } else {
+                self.end
+            };
             legs.push((from, to, x.flying_time[e]));
             if e < self.e() {
                 legs.push((x.usv_arrive[e], x.usv_leave[e], x.hover_time[e]));
@@ -229,7 +237,11 @@ fn outside_obstacles(obstacles: &[Obstacle], mut b: Vector2<f64>) -> Vector2<f64
         for o in obstacles {
             if o.clearance(&b) < 0.0 {
                 let d = b - o.center;
-                let dir = if d.norm() > 1e-9 { d / d.norm() } else { Vector2::new(1.0, 0.0) };
+                let dir = if d.norm() > 1e-9 {
+                    d / d.norm()
+                } else {
+                    Vector2::new(1.0, 0.0)
+                };
                 b = o.center + dir * (o.radius + 0.5);
             }
         }
@@ -244,8 +256,10 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     let p = input.params;
     let e_count = input.e();
     let hover: Vec<Vector2<f64>> = input.clusters.iter().map(|c| c.centroid).collect();
-    let usv: Vec<Vector2<f64>> =
-        hover.iter().map(|q| outside_obstacles(input.obstacles, *q)).collect();
+    let usv: Vec<Vector2<f64>> = hover
+        .iter()
+        .map(|q| outside_obstacles(input.obstacles, *q))
+        .collect();
     let comm = input.comm_reach();
     for (e, (q, b)) in hover.iter().zip(&usv).enumerate() {
         if (q - b).norm() > comm {
@@ -266,11 +280,15 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
         let to_b = if e < e_count { usv[e] } else { input.end };
         let dq = (to_q - from_q).norm();
         let db = (to_b - from_b).norm();
-        let t = (dq.max(db) / cruise).max(db / (0.9 * p.v_usv_max)).max(p.slot);
+        let t = (dq.max(db) / cruise)
+            .max(db / (0.9 * p.v_usv_max))
+            .max(p.slot);
         flying_time.push(t);
         path_length.push(dq);
     }
-    let hover_time = (0..e_count).map(|e| input.required_hover_time(e, &hover[e])).collect();
+    let hover_time = (0..e_count)
+        .map(|e| input.required_hover_time(e, &hover[e]))
+        .collect();
     Ok(Refined {
         hover,
         usv_arrive: usv.clone(),
@@ -311,9 +329,15 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
     let p = input.params;
     let e_count = input.e();
     let mut pr = Problem::new();
-    let q: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("q", 2).try_into().unwrap()).collect();
-    let bf: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("b_f", 2).try_into().unwrap()).collect();
-    let bh: Vec<[Var; 2]> = (0..e_count).map(|_| pr.vars("b_h", 2).try_into().unwrap()).collect();
+    let q: Vec<[Var; 2]> = (0..e_count)
+        .map(|_| pr.vars("q", 2).try_into().unwrap())
+        .collect();
+    let bf: Vec<[Var; 2]> = (0..e_count)
+        .map(|_| pr.vars("b_f", 2).try_into().unwrap())
+        .collect();
+    let bh: Vec<[Var; 2]> = (0..e_count)
+        .map(|_| pr.vars("b_h", 2).try_into().unwrap())
+        .collect();
     let tf = pr.vars("t_f", e_count + 1);
     let th = pr.vars("t_h", e_count);
     let l = pr.vars("L", e_count + 1);
@@ -340,7 +364,8 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
         let t0 = x.flying_time[e];
         let l0 = x.path_length[e];
         let z0 = t0 * induced_factor(p, l0 / t0);
-        let g = v(zeta) * (2.0 * z0) - z0 * z0 + (v(l[e]) * (2.0 * l0) - l0 * l0) * (1.0 / (p.v0 * p.v0));
+        let g = v(zeta) * (2.0 * z0) - z0 * z0
+            + (v(l[e]) * (2.0 * l0) - l0 * l0) * (1.0 / (p.v0 * p.v0));
         pr.rotated_soc(v(zeta), v(s), vec![v(tf[e])]);
         pr.rotated_soc(g, c(1.0), vec![v(s)]);
         let energy = v(tf[e]) * (p.u0 + p.p_comm) + v(wq) * u_quad + v(wc) * c3 + v(zeta) * p.u1;
@@ -371,10 +396,16 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
         for (b, b0) in [(&bf[e], &x.usv_arrive[e]), (&bh[e], &x.usv_leave[e])] {
             for o in input.obstacles {
                 let n = b0 - o.center;
-                let n = if n.norm() > 1e-9 { n / n.norm() } else { Vector2::new(1.0, 0.0) };
+                let n = if n.norm() > 1e-9 {
+                    n / n.norm()
+                } else {
+                    Vector2::new(1.0, 0.0)
+                };
                 // n̂ · (b − o) ≥ r: a supporting half-plane of the keep-out circle.
                 pr.nonneg(
-                    v(b[0]) * n.x + v(b[1]) * n.y - (n.x * o.center.x + n.y * o.center.y) - o.radius,
+                    v(b[0]) * n.x + v(b[1]) * n.y
+                        - (n.x * o.center.x + n.y * o.center.y)
+                        - o.radius,
                 );
             }
         }
@@ -402,7 +433,17 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
             pr.minimize(&(energy * scale));
         }
     }
-    (pr, Vars { q, bf, bh, tf, th, l })
+    (
+        pr,
+        Vars {
+            q,
+            bf,
+            bh,
+            tf,
+            th,
+            l,
+        },
+    )
 }
 
 fn read(sol: &crate::conic::Solution, vars: &Vars) -> Refined {
@@ -421,12 +462,42 @@ fn blend(a: &Refined, b: &Refined, lambda: f64) -> Refined {
     let mix = |x: &f64, y: &f64| x + lambda * (y - x);
     let mixv = |x: &Vector2<f64>, y: &Vector2<f64>| x + (y - x) * lambda;
     Refined {
-        hover: a.hover.iter().zip(&b.hover).map(|(x, y)| mixv(x, y)).collect(),
-        usv_arrive: a.usv_arrive.iter().zip(&b.usv_arrive).map(|(x, y)| mixv(x, y)).collect(),
-        usv_leave: a.usv_leave.iter().zip(&b.usv_leave).map(|(x, y)| mixv(x, y)).collect(),
-        flying_time: a.flying_time.iter().zip(&b.flying_time).map(|(x, y)| mix(x, y)).collect(),
-        hover_time: a.hover_time.iter().zip(&b.hover_time).map(|(x, y)| mix(x, y)).collect(),
-        path_length: a.path_length.iter().zip(&b.path_length).map(|(x, y)| mix(x, y)).collect(),
+        hover: a
+            .hover
+            .iter()
+            .zip(&b.hover)
+            .map(|(x, y)| mixv(x, y))
+            .collect(),
+        usv_arrive: a
+            .usv_arrive
+            .iter()
+            .zip(&b.usv_arrive)
+            .map(|(x, y)| mixv(x, y))
+            .collect(),
+        usv_leave: a
+            .usv_leave
+            .iter()
+            .zip(&b.usv_leave)
+            .map(|(x, y)| mixv(x, y))
+            .collect(),
+        flying_time: a
+            .flying_time
+            .iter()
+            .zip(&b.flying_time)
+            .map(|(x, y)| mix(x, y))
+            .collect(),
+        hover_time: a
+            .hover_time
+            .iter()
+            .zip(&b.hover_time)
+            .map(|(x, y)| mix(x, y))
+            .collect(),
+        path_length: a
+            .path_length
+            .iter()
+            .zip(&b.path_length)
+            .map(|(x, y)| mix(x, y))
+            .collect(),
     }
 }
 
@@ -438,14 +509,20 @@ pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), Refine
     let eps = input.params.epsilon;
     for iteration in 1..=MAX_ITERATIONS {
         let (problem, vars) = subproblem(input, &x);
-        let sol = problem.solve().map_err(|source| RefineError::Solve { iteration, source })?;
+        let sol = problem
+            .solve()
+            .map_err(|source| RefineError::Solve { iteration, source })?;
         let candidate = read(&sol, &vars);
         // Backtracking on the true objective: every blend of two points that satisfy the
         // subproblem built at `x` satisfies the original constraints, so feasibility holds.
         let mut accepted = None;
         let mut lambda = 1.0;
         while lambda >= 1.0 / 64.0 {
-            let trial = if lambda == 1.0 { candidate.clone() } else { blend(&x, &candidate, lambda) };
+            let trial = if lambda == 1.0 {
+                candidate.clone()
+            } else {
+                blend(&x, &candidate, lambda)
+            };
             let jt = input.energy(&trial);
             if jt <= j {
                 accepted = Some((trial, jt));
@@ -454,7 +531,14 @@ pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), Refine
             lambda /= 2.0;
         }
         let Some((next, jn)) = accepted else {
-            return Ok((x, RefineReport { iterations: iteration, stop: StopReason::NoDescent, objective_history: history }));
+            return Ok((
+                x,
+                RefineReport {
+                    iterations: iteration,
+                    stop: StopReason::NoDescent,
+                    objective_history: history,
+                },
+            ));
         };
         let change = (j - jn) / j.abs().max(1e-12);
         x = next;
@@ -471,5 +555,12 @@ pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), Refine
             ));
         }
     }
-    Ok((x, RefineReport { iterations: MAX_ITERATIONS, stop: StopReason::IterationCap, objective_history: history }))
+    Ok((
+        x,
+        RefineReport {
+            iterations: MAX_ITERATIONS,
+            stop: StopReason::IterationCap,
+            objective_history: history,
+        },
+    ))
 }

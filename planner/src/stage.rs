@@ -1,0 +1,3 @@
+//! Stage optimization, the paper's Section IV: [`beams`] (P6, hovering beams for one slot).
+
+pub mod beams;
