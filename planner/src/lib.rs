@@ -6,6 +6,7 @@
 pub mod conic;
 pub mod hover;
 pub mod plan;
+pub mod sca;
 pub mod stage;
 
 pub use hover::{HoverPlan, plan_hover};

@@ -1,3 +1,4 @@
 //! Stage optimization, the paper's Section IV: [`beams`] (P6, hovering beams for one slot).
 
 pub mod beams;
+pub mod flying;

@@ -2,7 +2,6 @@
 
 use planner::HoverPlan;
 use planner::hover::order::OrderMethod;
-use planner::hover::refine::StopReason;
 use std::fmt::Write;
 
 fn pt(p: &nalgebra::Vector2<f64>) -> String {
@@ -58,12 +57,11 @@ pub fn hover_table(h: &HoverPlan, slot: f64) -> String {
         n as f64 * slot,
         h.estimated_energy_j / 1e3
     );
-    let stop = match h.refine.stop {
-        StopReason::Converged { change } => format!("converged, relative change {change:.1e}"),
-        StopReason::NoDescent => "stopped: no descent direction (stationary)".to_string(),
-        StopReason::IterationCap => "stopped at the iteration cap".to_string(),
-    };
-    let _ = writeln!(out, "P3: {} SCA iterations, {stop}", h.refine.iterations);
+    let _ = writeln!(
+        out,
+        "P3: {} SCA iterations, {}",
+        h.refine.iterations, h.refine.stop
+    );
     let t = h.timing_ms;
     let _ = writeln!(
         out,

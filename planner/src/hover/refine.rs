@@ -40,20 +40,7 @@ use models::{CurrentField, Obstacle, Params};
 use nalgebra::Vector2;
 use serde::Serialize;
 
-/// Why the SCA loop stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "reason", rename_all = "kebab-case")]
-pub enum StopReason {
-    /// Relative objective change below ε.
-    Converged {
-        /// The last relative change.
-        change: f64,
-    },
-    /// No step along the SCA direction lowered the true objective (a stationary point).
-    NoDescent,
-    /// The iteration cap was reached.
-    IterationCap,
-}
+pub use crate::sca::StopReason;
 
 /// The continuous solution of P3.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -73,15 +60,7 @@ pub struct Refined {
 }
 
 /// Report of the SCA loop.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RefineReport {
-    /// SCA iterations run.
-    pub iterations: usize,
-    /// Why it stopped.
-    pub stop: StopReason,
-    /// True objective χ_Δ (J) at the start and after every accepted step.
-    pub objective_history: Vec<f64>,
-}
+pub type RefineReport = crate::sca::ScaReport;
 
 /// A P3 failure: the stage and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -503,64 +482,17 @@ fn blend(a: &Refined, b: &Refined, lambda: f64) -> Refined {
 
 /// Runs the SCA of P3 from [`initial_point`].
 pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), RefineError> {
-    let mut x = initial_point(input)?;
-    let mut j = input.energy(&x);
-    let mut history = vec![j];
-    let eps = input.params.epsilon;
-    for iteration in 1..=MAX_ITERATIONS {
-        let (problem, vars) = subproblem(input, &x);
-        let sol = problem
-            .solve()
-            .map_err(|source| RefineError::Solve { iteration, source })?;
-        let candidate = read(&sol, &vars);
-        // Backtracking on the true objective: every blend of two points that satisfy the
-        // subproblem built at `x` satisfies the original constraints, so feasibility holds.
-        let mut accepted = None;
-        let mut lambda = 1.0;
-        while lambda >= 1.0 / 64.0 {
-            let trial = if lambda == 1.0 {
-                candidate.clone()
-            } else {
-                blend(&x, &candidate, lambda)
-            };
-            let jt = input.energy(&trial);
-            if jt <= j {
-                accepted = Some((trial, jt));
-                break;
-            }
-            lambda /= 2.0;
-        }
-        let Some((next, jn)) = accepted else {
-            return Ok((
-                x,
-                RefineReport {
-                    iterations: iteration,
-                    stop: StopReason::NoDescent,
-                    objective_history: history,
-                },
-            ));
-        };
-        let change = (j - jn) / j.abs().max(1e-12);
-        x = next;
-        j = jn;
-        history.push(j);
-        if change < eps {
-            return Ok((
-                x,
-                RefineReport {
-                    iterations: iteration,
-                    stop: StopReason::Converged { change },
-                    objective_history: history,
-                },
-            ));
-        }
-    }
-    Ok((
-        x,
-        RefineReport {
-            iterations: MAX_ITERATIONS,
-            stop: StopReason::IterationCap,
-            objective_history: history,
+    let x0 = initial_point(input)?;
+    crate::sca::run(
+        x0,
+        input.params.epsilon,
+        MAX_ITERATIONS,
+        |x| input.energy(x),
+        |x, _| {
+            let (problem, vars) = subproblem(input, x);
+            problem.solve().map(|sol| read(&sol, &vars))
         },
-    ))
+        blend,
+    )
+    .map_err(|(iteration, source)| RefineError::Solve { iteration, source })
 }
