@@ -8,5 +8,6 @@ pub mod mtz;
 pub mod order;
 pub mod plan;
 pub mod refine;
+pub mod standoff;
 
 pub use plan::{HoverPlan, HoverPoint, plan_hover};

@@ -5,9 +5,13 @@
 
 pub mod conic;
 pub mod hover;
+pub mod mission;
 pub mod plan;
 pub mod sca;
 pub mod stage;
+pub mod verify;
 
 pub use hover::{HoverPlan, plan_hover};
+pub use mission::{Mission, PlanError, plan};
 pub use plan::{Method, Plan};
+pub use verify::{VerifyReport, verify};

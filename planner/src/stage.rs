@@ -2,3 +2,6 @@
 
 pub mod beams;
 pub mod flying;
+pub mod hovering;
+pub mod schedule;
+pub mod usv;

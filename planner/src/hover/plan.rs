@@ -3,7 +3,8 @@
 
 use super::cluster::{ClusterOptions, Clustering, cluster};
 use super::order::{Order, OrderOptions, order};
-use super::refine::{RefineError, RefineInput, RefineReport, Refined, refine};
+use super::refine::{RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine};
+use super::standoff::standoff_radius;
 use models::channel::at_altitude;
 use models::signal::{distance, mrt_comm_snr, mrt_sensing_snr, rate};
 use models::thresholds::sensing_distance_for;
@@ -60,6 +61,8 @@ pub struct HoverPlan {
     pub refined: Refined,
     /// P3's iteration report.
     pub refine: RefineReport,
+    /// Stand-off radius per hover point (m), see [`super::standoff`].
+    pub standoff: Vec<f64>,
     /// Solve times.
     pub timing_ms: HoverTiming,
 }
@@ -127,7 +130,30 @@ pub fn plan_hover_with(
         .iter()
         .map(|&node| &clustering.clusters[node - 1])
         .collect();
-    let input = RefineInput {
+    // Stand-off radii at the centroids, then once more at the refined hover points.
+    let standoff_at = |points: &[Vector2<f64>], times: &[f64]| -> Vec<f64> {
+        visiting
+            .iter()
+            .enumerate()
+            .map(|(e, c)| {
+                let prev = if e == 0 {
+                    scenario.start
+                } else {
+                    points[e - 1]
+                };
+                let d = points[e] - prev;
+                let dir = if d.norm() > 1e-9 {
+                    d / d.norm()
+                } else {
+                    Vector2::new(1.0, 0.0)
+                };
+                let targets: Vec<Vector2<f64>> =
+                    c.targets.iter().map(|&k| scenario.targets[k]).collect();
+                standoff_radius(p, &points[e], &targets, times[e], &(-dir))
+            })
+            .collect()
+    };
+    let mut input = RefineInput {
         params: p,
         current,
         obstacles: &scenario.obstacles,
@@ -136,8 +162,23 @@ pub fn plan_hover_with(
         end: scenario.end,
         clusters: visiting.clone(),
         order_options: options.order,
+        standoff: vec![0.0; visiting.len()],
     };
-    let (refined, report) = refine(&input)?;
+    let centroids_in_order: Vec<Vector2<f64>> = visiting.iter().map(|c| c.centroid).collect();
+    let times: Vec<f64> = (0..visiting.len())
+        .map(|e| input.required_hover_time(e, &centroids_in_order[e]))
+        .collect();
+    input.standoff = standoff_at(&centroids_in_order, &times);
+    let (mut refined, mut report) = refine(&input)?;
+    let again = standoff_at(&refined.hover, &refined.hover_time);
+    if again
+        .iter()
+        .zip(&input.standoff)
+        .any(|(a, b)| (a - b).abs() > STANDOFF_BAND)
+    {
+        input.standoff = again;
+        (refined, report) = refine(&input)?;
+    }
     let t3 = Instant::now();
     let flying_slots: Vec<usize> = refined
         .flying_time
@@ -165,6 +206,9 @@ pub fn plan_hover_with(
         ..refined.clone()
     };
     let estimated_energy_j = input.energy(&rounded);
+    let standoff = input.standoff.clone();
+    drop(input);
+    drop(visiting);
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     Ok(HoverPlan {
         points,
@@ -175,6 +219,7 @@ pub fn plan_hover_with(
         order: ord,
         refined,
         refine: report,
+        standoff,
         timing_ms: HoverTiming {
             cluster: ms(t0, t1),
             order: ms(t1, t2),
@@ -215,7 +260,9 @@ pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
             }
         }
         for (label, b) in [("arrive", &hp.usv_arrive), ("leave", &hp.usv_leave)] {
-            let r = rate(mrt_comm_snr(p, p.p_comm, distance(&q, b), 1.0));
+            // The link must close with the power left after sensing's p_s.
+            let budget = (p.p_max - p.p_sense).max(p.p_comm);
+            let r = rate(mrt_comm_snr(p, budget, distance(&q, b), 1.0));
             if r < p.gamma_c * (1.0 - tol) {
                 bad.push(format!(
                     "hover {e}: rate {r:.3} at USV {label} below Γ_c = {}",

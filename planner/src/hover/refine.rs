@@ -34,7 +34,9 @@ use super::cluster::Cluster;
 use super::order::{OrderOptions, usv_cruise_speed};
 use crate::conic::{Affine, Problem, SolveError, Var, c, v};
 use models::signal::mrt_sensing_snr;
-use models::thresholds::{comm_distance, horizontal_reach, sensing_distance_for};
+use models::thresholds::{
+    comm_distance, comm_power_for_distance, horizontal_reach, sensing_distance_for,
+};
 use models::uav_power::{induced_factor, parasite_coefficient, uav_propulsion_power};
 use models::{CurrentField, Obstacle, Params};
 use nalgebra::Vector2;
@@ -97,7 +99,14 @@ pub struct RefineInput<'a> {
     pub clusters: Vec<&'a Cluster>,
     /// Water resolution of the current sampling.
     pub order_options: OrderOptions,
+    /// Stand-off radius per hover point (m, see [`super::standoff`]): the USV's stage end points
+    /// keep within [`STANDOFF_BAND`] of it.
+    pub standoff: Vec<f64>,
 }
+
+/// Half-width (m) of the band around the stand-off radius where P3 keeps the USV's stage end
+/// points.
+pub const STANDOFF_BAND: f64 = 5.0;
 
 /// Largest number of SCA iterations.
 pub const MAX_ITERATIONS: usize = 40;
@@ -154,9 +163,20 @@ impl RefineInput<'_> {
         a * ((delta - mean * t).norm_squared() / t + t * (m2 - mean.norm_squared()))
     }
 
-    /// Radiated power while hovering over hover point `e` (A.I, A.II).
-    fn hover_radio(&self) -> f64 {
-        self.params.p_comm + self.params.p_sense
+    /// Radiated power while hovering over hover point `e`: the sensing power `p_s` (A.II) and
+    /// the least communication power at the stand-off distance.
+    fn hover_radio(&self, e: usize) -> f64 {
+        let p = self.params;
+        let d = (self.standoff[e].powi(2) + p.altitude.powi(2)).sqrt();
+        comm_power_for_distance(p, d).max(p.p_comm) + p.p_sense
+    }
+
+    /// Allowed band `[lo, hi]` of the horizontal UAV-USV distance at hover `e`'s stage ends.
+    pub fn usv_band(&self, e: usize) -> (f64, f64) {
+        let r = self.standoff[e];
+        let hi = (r + STANDOFF_BAND).max(self.comm_reach());
+        let lo = (r - STANDOFF_BAND).max(0.0);
+        (lo, hi.max(lo))
     }
 
     /// The true energy χ_Δ (J) of a point, evaluated with the models.
@@ -167,8 +187,8 @@ impl RefineInput<'_> {
             let t = x.flying_time[e];
             total += t * (uav_propulsion_power(p, x.path_length[e] / t) + p.p_comm);
         }
-        for &t in &x.hover_time {
-            total += t * (p.hover_power() + self.hover_radio());
+        for (e, &t) in x.hover_time.iter().enumerate() {
+            total += t * (p.hover_power() + self.hover_radio(e));
         }
         for (from, to, t) in self.usv_legs(x) {
             total += self.usv_leg_energy(&from, &to, t);
@@ -210,22 +230,30 @@ impl RefineInput<'_> {
     }
 }
 
-/// Pushes `b` out of every obstacle it lies in (radially, with a small margin).
-fn outside_obstacles(obstacles: &[Obstacle], mut b: Vector2<f64>) -> Vector2<f64> {
-    for _ in 0..4 {
-        for o in obstacles {
-            if o.clearance(&b) < 0.0 {
-                let d = b - o.center;
-                let dir = if d.norm() > 1e-9 {
-                    d / d.norm()
-                } else {
-                    Vector2::new(1.0, 0.0)
-                };
-                b = o.center + dir * (o.radius + 0.5);
+/// A USV position at distance `r` from `q` in the direction of `toward` (rotated in 10° steps if
+/// that is inside an obstacle), between `lo` and `hi` from `q` and outside every obstacle.
+fn usv_point(
+    obstacles: &[Obstacle],
+    q: &Vector2<f64>,
+    toward: &Vector2<f64>,
+    r: f64,
+    lo: f64,
+    hi: f64,
+) -> Option<Vector2<f64>> {
+    let d = toward - q;
+    let base = if d.norm() > 1e-9 { d.y.atan2(d.x) } else { 0.0 };
+    let radii = [r, lo, hi, 0.5 * (lo + hi)];
+    for k in 0..36 {
+        let turn = (k / 2) as f64 * 10f64.to_radians() * if k % 2 == 0 { 1.0 } else { -1.0 };
+        let a = base + turn;
+        for &rr in &radii {
+            let b = q + Vector2::new(a.cos(), a.sin()) * rr;
+            if obstacles.iter().all(|o| o.clearance(&b) >= 0.0) {
+                return Some(b);
             }
         }
     }
-    b
+    None
 }
 
 /// The starting point of the SCA: centroids as hover points, the USV right below the UAV
@@ -235,18 +263,26 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     let p = input.params;
     let e_count = input.e();
     let hover: Vec<Vector2<f64>> = input.clusters.iter().map(|c| c.centroid).collect();
-    let usv: Vec<Vector2<f64>> = hover
-        .iter()
-        .map(|q| outside_obstacles(input.obstacles, *q))
-        .collect();
-    let comm = input.comm_reach();
-    for (e, (q, b)) in hover.iter().zip(&usv).enumerate() {
-        if (q - b).norm() > comm {
-            return Err(RefineError::Infeasible(format!(
-                "hover point {e} at [{:.1}, {:.1}]: no USV position outside the obstacles is \
-                 within the communication reach {comm:.1} m",
-                q.x, q.y
-            )));
+    let mut arrive = Vec::with_capacity(e_count);
+    let mut leave = Vec::with_capacity(e_count);
+    for (e, q) in hover.iter().enumerate() {
+        let prev = if e == 0 { input.start } else { hover[e - 1] };
+        let next = if e + 1 < e_count {
+            hover[e + 1]
+        } else {
+            input.end
+        };
+        let (lo, hi) = input.usv_band(e);
+        let r = input.standoff[e].clamp(lo, hi);
+        for (toward, out) in [(prev, &mut arrive), (next, &mut leave)] {
+            let b = usv_point(input.obstacles, q, &toward, r, lo, hi).ok_or_else(|| {
+                RefineError::Infeasible(format!(
+                    "hover point {e} at [{:.1}, {:.1}]: no USV position outside the obstacles \
+                     between {lo:.1} and {hi:.1} m from it",
+                    q.x, q.y
+                ))
+            })?;
+            out.push(b);
         }
     }
     let cruise = usv_cruise_speed(p);
@@ -255,8 +291,8 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     for e in 0..=e_count {
         let from_q = if e == 0 { input.start } else { hover[e - 1] };
         let to_q = if e < e_count { hover[e] } else { input.end };
-        let from_b = if e == 0 { input.start } else { usv[e - 1] };
-        let to_b = if e < e_count { usv[e] } else { input.end };
+        let from_b = if e == 0 { input.start } else { leave[e - 1] };
+        let to_b = if e < e_count { arrive[e] } else { input.end };
         let dq = (to_q - from_q).norm();
         let db = (to_b - from_b).norm();
         let t = (dq.max(db) / cruise)
@@ -270,8 +306,8 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
         .collect();
     Ok(Refined {
         hover,
-        usv_arrive: usv.clone(),
-        usv_leave: usv,
+        usv_arrive: arrive,
+        usv_leave: leave,
         flying_time,
         hover_time,
         path_length,
@@ -352,10 +388,9 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
     }
 
     // Hover points: time, reach, sensing time, communication at both ends, obstacles.
-    let comm = input.comm_reach();
     for e in 0..e_count {
         pr.nonneg(v(th[e]) - p.slot);
-        pr.minimize(&(v(th[e]) * ((p.hover_power() + input.hover_radio()) * scale)));
+        pr.minimize(&(v(th[e]) * ((p.hover_power() + input.hover_radio(e)) * scale)));
         let ce = input.sensing_constant(e);
         let r = pr.var("sqrt_t_h");
         pr.rotated_soc(v(th[e]), c(1.0), vec![v(r)]); // r² ≤ t_h
@@ -368,9 +403,21 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
             // (timeconstraint): Γ d⁴ / C ≤ t_h  ⇔  ‖q − t‖² + H² ≤ sqrt(C/Γ) sqrt(t_h).
             pr.rotated_soc(v(r) * k_lin - h * h, c(1.0), d.to_vec());
         }
-        for b in [&bf[e], &bh[e]] {
-            let d = minus(&xy(&q[e]), &xy(b));
-            pr.soc(vec![c(comm), d[0].clone(), d[1].clone()]); // (comconstraint)
+        let (lo, hi) = input.usv_band(e);
+        for (b, b0) in [(&bf[e], &x.usv_arrive[e]), (&bh[e], &x.usv_leave[e])] {
+            let d = minus(&xy(b), &xy(&q[e]));
+            // (comconstraint), and the stand-off band: lo ≤ ‖b − q‖ ≤ hi. The lower bound is
+            // linearized, n̂ · (b − q) ≥ lo with n̂ the previous direction (an inner bound).
+            pr.soc(vec![c(hi), d[0].clone(), d[1].clone()]);
+            if lo > 0.0 {
+                let off = b0 - x.hover[e];
+                let n = if off.norm() > 1e-9 {
+                    off / off.norm()
+                } else {
+                    Vector2::new(1.0, 0.0)
+                };
+                pr.nonneg(d[0].clone() * n.x + d[1].clone() * n.y - lo);
+            }
         }
         for (b, b0) in [(&bf[e], &x.usv_arrive[e]), (&bh[e], &x.usv_leave[e])] {
             for o in input.obstacles {

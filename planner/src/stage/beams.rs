@@ -12,7 +12,7 @@
 //! reformulation is exact (Bengtsson-Ottersten, Wiesel-Eldar-Shamai; SPEC.md section 5): since
 //! every beam's phase is free, `gᵢᴴ bᵢ` may be taken real and non-negative, and
 //! `|gᵢᴴ bᵢ|²/γᵢ ≥ Σ_{j∈Sᵢ} |gᵢᴴ b_j|² + 1` becomes
-//! `sqrt(1 + 1/γᵢ) Re(gᵢᴴ bᵢ) ≥ ‖(gᵢᴴ b_j)_{j ∈ Sᵢ ∪ {i}}, 1‖`, `Im(gᵢᴴ bᵢ) = 0`, where `Sᵢ` is
+//! `Re(gᵢᴴ bᵢ) / sqrt(γᵢ) ≥ ‖(gᵢᴴ b_j)_{j ∈ Sᵢ}, 1‖`, `Im(gᵢᴴ bᵢ) = 0`, where `Sᵢ` is
 //! the set of beams that interfere at receiver i (all sensing beams at the USV; the other sensing
 //! beams at a target, whose echo of the communication beam is cancelled).
 //!
@@ -110,7 +110,9 @@ fn sinr_rows(
     sinr: f64,
 ) -> (Affine, Vec<Affine>) {
     let (re, im) = inner_expr(g, &own.0, &own.1);
-    let mut soc = vec![re.clone() * (1.0 + 1.0 / sinr).sqrt(), re, im.clone()];
+    // Re(gᴴ b_own) / sqrt(γ) ≥ ‖(gᴴ b_j)_{j ∈ S}, 1‖: the same set as the form with the own
+    // beam on both sides, but well conditioned at high SINR (Γ_c = 13 bit/s/Hz is 39 dB).
+    let mut soc = vec![re * (1.0 / sinr.sqrt())];
     for b in interferers {
         let (r, i) = inner_expr(g, &b.0, &b.1);
         soc.push(r);
@@ -165,9 +167,7 @@ pub fn solve_slot(
             .filter(|(j, _)| *j != k)
             .map(|(_, b)| b)
             .collect();
-        let mut interf = vec![&vs[k]];
-        interf.extend(others);
-        let (zero, soc) = sinr_rows(&g, &vs[k], &interf[1..], t.sinr.max(1e-12));
+        let (zero, soc) = sinr_rows(&g, &vs[k], &others, t.sinr.max(1e-9));
         p.zero(zero);
         p.soc(soc);
     }
@@ -183,7 +183,15 @@ pub fn solve_slot(
     p.zero(zero);
     p.soc(soc);
 
-    let sol = p.solve()?;
+    let sol = match p.solve() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!(
+                "DEBUG P6 fail uav={uav:?} usv={usv:?} targets={targets:?} budget={budget:?}"
+            );
+            return Err(e);
+        }
+    };
     let beam = |(re, im): &(Vec<Var>, Vec<Var>)| {
         CVector::from_fn(m, |i, _| Complex64::new(sol.get(re[i]), sol.get(im[i])))
     };

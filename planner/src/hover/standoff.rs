@@ -1,0 +1,92 @@
+//! Where the USV should wait while the UAV hovers: the *stand-off radius*.
+//!
+//! Not in the paper. P3 ignores sensing interference (assumption A.III) and would park the USV
+//! right under the hovering UAV; but with the paper's array the steering vector depends only on
+//! the distance from the UAV (SPEC.md section 7), and near the nadir every point looks the same
+//! (`cos φ ≈ 1 − r²/2H²`), so sensing a target near the hover point while the USV sits there
+//! costs hundreds of watts. SPEC.md's measurements show the fix: the USV must keep away from the
+//! sensed targets' elevation.
+//!
+//! This module picks, per hover point, the horizontal UAV-USV distance `r` that minimizes a
+//! closed-form estimate of the hover's radiated energy: the least MRT communication power at
+//! that distance for every hover slot, plus, for each target, its cumulative requirement sensed
+//! with a beam zero-forced against the USV, `Γ_s^total / (G_k (1 − ρ_k(r)))`, where `G_k` is the
+//! target's MRT sensing SNR per watt and `ρ_k(r) = |a_kᴴ a_u(r)|² / M²` the steering correlation.
+//! Zero forcing with MRT communication is a feasible P6 solution, so the estimate is an upper
+//! bound of what P6 needs. P3 then keeps the USV's stage end points near that radius.
+
+use models::Params;
+use models::array::{inner, steering};
+use models::channel::{at_altitude, on_water};
+use models::signal::{distance, mrt_sensing_snr};
+use models::thresholds::{comm_power_for_distance, horizontal_reach};
+use nalgebra::Vector2;
+
+/// Estimated radiated energy (W·slots) of a hover at `q` over `targets` lasting `slots`, with the
+/// USV at horizontal distance `r` in direction `dir` (a unit vector).
+pub fn hover_radio_estimate(
+    params: &Params,
+    q: &Vector2<f64>,
+    targets: &[Vector2<f64>],
+    slots: f64,
+    r: f64,
+    dir: &Vector2<f64>,
+) -> f64 {
+    let uav = at_altitude(params, q);
+    let usv = q + dir * r;
+    let au = steering(params.array, params.antennas, &uav, &on_water(&usv));
+    let m2 = (params.antennas * params.antennas) as f64;
+    let comm = comm_power_for_distance(params, distance(&uav, &usv));
+    let mut sensing = 0.0;
+    for t in targets {
+        let a = steering(params.array, params.antennas, &uav, &on_water(t));
+        let rho = (inner(&a, &au).norm_sqr() / m2).min(1.0 - 1e-9);
+        let g = mrt_sensing_snr(params, 1.0, distance(&uav, t));
+        sensing += params.gamma_s_total() / (g * (1.0 - rho));
+    }
+    slots * comm + sensing
+}
+
+/// The stand-off radius (m) that minimizes [`hover_radio_estimate`] over `[0, r_max]`, where
+/// `r_max` is the horizontal reach of the link at `p_max − p_s` (so sensing keeps `p_s`).
+pub fn standoff_radius(
+    params: &Params,
+    q: &Vector2<f64>,
+    targets: &[Vector2<f64>],
+    slots: f64,
+    dir: &Vector2<f64>,
+) -> f64 {
+    let budget = (params.p_max - params.p_sense).max(params.p_comm);
+    let d_max = models::thresholds::comm_distance(params, params.gamma_c, budget);
+    let r_max = horizontal_reach(params, d_max).unwrap_or(0.0);
+    let steps = 100;
+    (0..=steps)
+        .map(|i| r_max * i as f64 / steps as f64)
+        .map(|r| (r, hover_radio_estimate(params, q, targets, slots, r, dir)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(0.0, |(r, _)| r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_below_push_the_usv_out_and_far_targets_let_it_stay_close() {
+        let p = Params {
+            beta_dbm: 11.79,
+            ..Params::default()
+        };
+        let q = Vector2::new(0.0, 0.0);
+        let dir = Vector2::new(1.0, 0.0);
+        let near = [Vector2::new(5.0, 0.0), Vector2::new(-10.0, 8.0)];
+        let r_near = standoff_radius(&p, &q, &near, 6.0, &dir);
+        assert!(r_near > 40.0, "targets under the UAV: stand-off {r_near}");
+        let far = [Vector2::new(0.0, 70.0), Vector2::new(-65.0, 0.0)];
+        let r_far = standoff_radius(&p, &q, &far, 6.0, &dir);
+        assert!(r_far < 30.0, "targets far out: stand-off {r_far}");
+        // The estimate at the chosen radius beats parking under the UAV.
+        let at = |r| hover_radio_estimate(&p, &q, &near, 6.0, r, &dir);
+        assert!(at(r_near) < at(0.0) / 10.0);
+    }
+}

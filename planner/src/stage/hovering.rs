@@ -1,0 +1,257 @@
+//! The hovering stage, problem (P5) of the paper (Section IV-B), solved by the alternating
+//! optimization of Algorithm 2: beams (P6, [`super::beams`]) for the current USV path, then the
+//! USV path (P7, [`super::usv`]) for the current beams' prices, until the objective changes by
+//! less than ε or `T_max` iterations.
+//!
+//! The objective is P5's: the radiated energy of the hover plus the USV's energy (the UAV's hover
+//! propulsion is constant). Steps are accepted only when it decreases (a trust-region
+//! alternation), so the result is never worse than the first P6 on the initial path.
+//!
+//! When P6 cannot meet `p_max` on the current path (common, SPEC.md section 7), the stage does not
+//! fail: the budget is soft with a large penalty on the excess, so the first iterations minimize
+//! the excess and P7 moves the USV where the beams are cheaper. If an excess remains, the schedule
+//! is recomputed on the final path and the alternation rerun; only then does the caller lengthen
+//! the hover by whole slots (the last resort), and the plan says so.
+
+use super::beams::{Budget, SlotBeams, solve_slot};
+use super::schedule::{NeedMoreSlots, schedule};
+use super::usv::UsvStep;
+use crate::conic::SolveError;
+use crate::sca::StopReason;
+use models::channel::at_altitude;
+use models::usv_energy::usv_slot_energy;
+use models::{CurrentField, Obstacle, Params};
+use nalgebra::Vector2;
+
+/// Penalty (per watt) on the budget excess in P6's feasibility phase.
+pub const EXCESS_PENALTY: f64 = 1e3;
+
+/// `T_max`, the most alternations.
+pub const MAX_ALTERNATIONS: usize = 12;
+
+/// One hover.
+pub struct HoverStage<'a> {
+    /// Parameters.
+    pub params: &'a Params,
+    /// Current model.
+    pub current: &'a dyn CurrentField,
+    /// Obstacles.
+    pub obstacles: &'a [Obstacle],
+    /// UAV hover position.
+    pub uav: Vector2<f64>,
+    /// USV at the start of the hover (end of the flying stage).
+    pub usv_from: Vector2<f64>,
+    /// USV at the last hover slot, `b^h_e`.
+    pub usv_to: Vector2<f64>,
+    /// Hover slots.
+    pub slots: usize,
+    /// Targets to sense: (index, position, remaining cumulative SNR requirement, linear).
+    pub targets: Vec<(usize, Vector2<f64>, f64)>,
+    /// Mission time of the first hover slot (s).
+    pub start_time: f64,
+}
+
+/// Report of the alternation.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct AlternationReport {
+    /// P6/P7 alternations run.
+    pub iterations: usize,
+    /// Relative change of the objective at the last accepted step.
+    pub final_change: f64,
+    /// Why it stopped.
+    pub stop: StopReason,
+    /// Whether the first P6 exceeded the budget (the feasibility phase ran).
+    pub feasibility_phase: bool,
+    /// Whether the schedule was recomputed on the final path.
+    pub rescheduled: bool,
+}
+
+/// Solution of P5 for one hover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HoverSolution {
+    /// USV positions, `slots + 1` (index 0 = the stage's start position).
+    pub usv: Vec<Vector2<f64>>,
+    /// Beams per hover slot.
+    pub beams: Vec<SlotBeams>,
+    /// Largest budget excess over the slots (W); 0 when feasible.
+    pub excess: f64,
+    /// Objective: radio energy + USV energy (J).
+    pub objective: f64,
+    /// Alternation report.
+    pub report: AlternationReport,
+}
+
+/// Why a hover failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HoverError {
+    /// Too few slots for the conflict groups.
+    #[error(transparent)]
+    Schedule(#[from] NeedMoreSlots),
+    /// A solve failed.
+    #[error("{subproblem}: {source}")]
+    Solve {
+        /// `P6 (beams)` or `P7 (USV)`.
+        subproblem: &'static str,
+        /// Solver error.
+        #[source]
+        source: SolveError,
+    },
+}
+
+struct Evaluated {
+    beams: Vec<SlotBeams>,
+    objective: f64,
+}
+
+impl HoverStage<'_> {
+    fn evaluate(
+        &self,
+        path: &[Vector2<f64>],
+        plan: &[Vec<super::beams::ScheduledTarget>],
+    ) -> Result<Evaluated, HoverError> {
+        let p = self.params;
+        let q = at_altitude(p, &self.uav);
+        let mut objective = 0.0;
+        let mut beams = Vec::with_capacity(self.slots);
+        for n in 1..=self.slots {
+            let b = solve_slot(
+                p,
+                &q,
+                &path[n],
+                &plan[n - 1],
+                Budget::Soft {
+                    penalty: EXCESS_PENALTY,
+                },
+            )
+            .map_err(|source| HoverError::Solve {
+                subproblem: "P6 (beams)",
+                source,
+            })?;
+            let t = self.start_time + (n - 1) as f64 * p.slot;
+            objective +=
+                p.slot * b.value + usv_slot_energy(p, self.current, &path[n - 1], &path[n], t);
+            for o in self.obstacles {
+                objective += super::usv::PENALTY * (-o.clearance(&path[n])).max(0.0);
+            }
+            beams.push(b);
+        }
+        Ok(Evaluated { beams, objective })
+    }
+
+    fn alternate(
+        &self,
+        mut path: Vec<Vector2<f64>>,
+        plan: &[Vec<super::beams::ScheduledTarget>],
+    ) -> Result<(Vec<Vector2<f64>>, Evaluated, usize, f64, StopReason), HoverError> {
+        let mut best = self.evaluate(&path, plan)?;
+        let mut radius = 10.0;
+        let mut change = 0.0;
+        let eps = self.params.epsilon;
+        for it in 1..=MAX_ALTERNATIONS {
+            let price: Vec<Vector2<f64>> = best.beams.iter().map(|b| b.usv_gradient).collect();
+            let step = UsvStep {
+                params: self.params,
+                current: self.current,
+                obstacles: self.obstacles,
+                path: &path,
+                price: &price,
+                radius,
+                start_time: self.start_time,
+            };
+            let candidate = step.solve().map_err(|source| HoverError::Solve {
+                subproblem: "P7 (USV)",
+                source,
+            })?;
+            let eval = self.evaluate(&candidate, plan)?;
+            if eval.objective < best.objective {
+                change = (best.objective - eval.objective) / best.objective.abs().max(1e-12);
+                path = candidate;
+                best = eval;
+                radius = (radius * 2.0).min(40.0);
+                if change < eps {
+                    return Ok((path, best, it, change, StopReason::Converged { change }));
+                }
+            } else {
+                radius /= 2.0;
+                if radius < 0.05 {
+                    return Ok((path, best, it, change, StopReason::NoDescent));
+                }
+            }
+        }
+        Ok((
+            path,
+            best,
+            MAX_ALTERNATIONS,
+            change,
+            StopReason::IterationCap,
+        ))
+    }
+
+    /// The USV's starting path: around the hover point in polar coordinates, radius and angle
+    /// interpolated between the two fixed ends, so that it keeps its stand-off distance instead
+    /// of cutting under the UAV.
+    pub fn initial_path(&self) -> Vec<Vector2<f64>> {
+        let n = self.slots;
+        let (a, b) = (self.usv_from - self.uav, self.usv_to - self.uav);
+        let (ra, rb) = (a.norm(), b.norm());
+        let (ta, tb) = (a.y.atan2(a.x), b.y.atan2(b.x));
+        let mut turn = tb - ta;
+        while turn > std::f64::consts::PI {
+            turn -= 2.0 * std::f64::consts::PI;
+        }
+        while turn < -std::f64::consts::PI {
+            turn += 2.0 * std::f64::consts::PI;
+        }
+        (0..=n)
+            .map(|i| {
+                let s = i as f64 / n as f64;
+                if i == 0 {
+                    return self.usv_from;
+                }
+                if i == n {
+                    return self.usv_to;
+                }
+                let r = ra + (rb - ra) * s;
+                let t = ta + turn * s;
+                self.uav + Vector2::new(t.cos(), t.sin()) * r
+            })
+            .collect()
+    }
+
+    /// Solves P5 from the polar USV path (or `initial`, `slots + 1` points).
+    pub fn solve(&self, initial: Option<Vec<Vector2<f64>>>) -> Result<HoverSolution, HoverError> {
+        let path = initial.unwrap_or_else(|| self.initial_path());
+        let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+        let first = self.evaluate(&path, &plan)?;
+        let feasibility_phase = first.beams.iter().any(|b| b.excess > 1e-9);
+        let (mut path, mut eval, mut iterations, mut change, mut stop) =
+            self.alternate(path, &plan)?;
+        let mut rescheduled = false;
+        let excess = |e: &Evaluated| e.beams.iter().map(|b| b.excess).fold(0.0, f64::max);
+        if excess(&eval) > 1e-9 {
+            let plan2 = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+            if plan2 != plan {
+                rescheduled = true;
+                let (p2, e2, i2, c2, s2) = self.alternate(path.clone(), &plan2)?;
+                if e2.objective < eval.objective {
+                    (path, eval, change, stop) = (p2, e2, c2, s2);
+                }
+                iterations += i2;
+            }
+        }
+        let excess = excess(&eval);
+        Ok(HoverSolution {
+            usv: path,
+            objective: eval.objective,
+            excess,
+            beams: eval.beams,
+            report: AlternationReport {
+                iterations,
+                final_change: change,
+                stop,
+                feasibility_phase,
+                rescheduled,
+            },
+        })
+    }
+}
