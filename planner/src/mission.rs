@@ -20,8 +20,9 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// The most slots a hover may be lengthened by (last-resort recovery).
-pub const MAX_EXTRA_HOVER_SLOTS: usize = 12;
+/// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
+/// 1, 2, 4, ... extra slots, so at most eight attempts.
+pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
 
 /// A planning failure, naming the stage, the subproblem and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -233,7 +234,9 @@ pub fn plan_stages(
                         extra,
                     });
                 }
-                Ok(_) | Err(HoverError::Schedule(_)) if extra < MAX_EXTRA_HOVER_SLOTS => extra += 1,
+                Ok(_) | Err(HoverError::Schedule(_)) if extra < MAX_EXTRA_HOVER_SLOTS => {
+                    extra = (extra * 2).max(1)
+                }
                 Err(source) => return Err(PlanError::Hovering { stage: e, source }),
                 Ok(_) => unreachable!("handled above"),
             }

@@ -9,10 +9,11 @@
 //! reports which.
 
 use crate::conic::SolveError;
+use clarabel::solver::SolverStatus;
 use serde::Serialize;
 
 /// Why an SCA loop stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "reason", rename_all = "kebab-case")]
 pub enum StopReason {
     /// Relative objective change below ε.
@@ -24,6 +25,13 @@ pub enum StopReason {
     NoDescent,
     /// The iteration cap was reached.
     IterationCap,
+    /// A later subproblem failed numerically; the last accepted (feasible) iterate is kept.
+    SolverStalled {
+        /// Iteration whose subproblem failed.
+        iteration: usize,
+        /// Clarabel's status.
+        status: String,
+    },
 }
 
 impl std::fmt::Display for StopReason {
@@ -32,6 +40,12 @@ impl std::fmt::Display for StopReason {
             StopReason::Converged { change } => write!(f, "converged (change {change:.1e})"),
             StopReason::NoDescent => write!(f, "stationary (no descent)"),
             StopReason::IterationCap => write!(f, "iteration cap"),
+            StopReason::SolverStalled { iteration, status } => {
+                write!(
+                    f,
+                    "solver stalled at iteration {iteration} ({status}); previous iterate kept"
+                )
+            }
         }
     }
 }
@@ -61,7 +75,35 @@ pub fn run<X: Clone>(
     let mut j = merit(&x);
     let mut history = vec![j];
     for iteration in 1..=max_iterations {
-        let candidate = step(&x, iteration).map_err(|e| (iteration, e))?;
+        let candidate = match step(&x, iteration) {
+            Ok(c) => c,
+            // The first subproblem must solve; a later numerical failure (not infeasibility:
+            // every subproblem contains the current feasible point) keeps the last iterate and
+            // says so.
+            Err(SolveError::Status { status, .. })
+                if iteration > 1
+                    && matches!(
+                        status,
+                        SolverStatus::InsufficientProgress
+                            | SolverStatus::NumericalError
+                            | SolverStatus::MaxIterations
+                    ) =>
+            {
+                let stop = StopReason::SolverStalled {
+                    iteration,
+                    status: format!("{status:?}"),
+                };
+                return Ok((
+                    x,
+                    ScaReport {
+                        iterations: iteration,
+                        stop,
+                        objective_history: history,
+                    },
+                ));
+            }
+            Err(e) => return Err((iteration, e)),
+        };
         let mut accepted = None;
         let mut lambda = 1.0;
         while lambda >= 1.0 / 64.0 {

@@ -3,7 +3,10 @@
 
 use super::cluster::{ClusterOptions, Clustering, cluster};
 use super::order::{Order, OrderOptions, order};
-use super::refine::{RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine};
+use super::refine::{
+    RefineError, RefineInput, RefineReport, Refined, SEPARATION, STANDOFF_BAND, refine,
+    separated_start,
+};
 use super::standoff::standoff_radius;
 use models::channel::at_altitude;
 use models::signal::{distance, mrt_comm_snr, mrt_sensing_snr, rate};
@@ -153,6 +156,34 @@ pub fn plan_hover_with(
             })
             .collect()
     };
+    // Where the targets allow it, hover at least SEPARATION from each of them with the USV
+    // under the UAV; otherwise keep the USV at a stand-off radius (see `standoff`).
+    let centroids_in_order: Vec<Vector2<f64>> = visiting.iter().map(|c| c.centroid).collect();
+    let mut separation = Vec::with_capacity(visiting.len());
+    let mut start_hover = Vec::with_capacity(visiting.len());
+    for (e, c) in visiting.iter().enumerate() {
+        let targets: Vec<Vector2<f64>> = c.targets.iter().map(|&k| scenario.targets[k]).collect();
+        let prev = if e == 0 {
+            scenario.start
+        } else {
+            centroids_in_order[e - 1]
+        };
+        let next = centroids_in_order
+            .get(e + 1)
+            .copied()
+            .unwrap_or(scenario.end);
+        let reach = super::cluster::reach(p, c.targets.len()).unwrap_or(0.0);
+        match separated_start(&targets, &c.centroid, SEPARATION, reach, &prev, &next) {
+            Some(q) => {
+                separation.push(Some(SEPARATION));
+                start_hover.push(q);
+            }
+            None => {
+                separation.push(None);
+                start_hover.push(c.centroid);
+            }
+        }
+    }
     let mut input = RefineInput {
         params: p,
         current,
@@ -163,14 +194,22 @@ pub fn plan_hover_with(
         clusters: visiting.clone(),
         order_options: options.order,
         standoff: vec![0.0; visiting.len()],
+        separation: separation.clone(),
+        start_hover: start_hover.clone(),
     };
-    let centroids_in_order: Vec<Vector2<f64>> = visiting.iter().map(|c| c.centroid).collect();
     let times: Vec<f64> = (0..visiting.len())
-        .map(|e| input.required_hover_time(e, &centroids_in_order[e]))
+        .map(|e| input.required_hover_time(e, &start_hover[e]))
         .collect();
-    input.standoff = standoff_at(&centroids_in_order, &times);
+    let standoff_for = |points: &[Vector2<f64>], times: &[f64]| -> Vec<f64> {
+        standoff_at(points, times)
+            .into_iter()
+            .zip(&separation)
+            .map(|(r, sep)| if sep.is_some() { 0.0 } else { r })
+            .collect()
+    };
+    input.standoff = standoff_for(&start_hover, &times);
     let (mut refined, mut report) = refine(&input)?;
-    let again = standoff_at(&refined.hover, &refined.hover_time);
+    let again = standoff_for(&refined.hover, &refined.hover_time);
     if again
         .iter()
         .zip(&input.standoff)

@@ -102,7 +102,18 @@ pub struct RefineInput<'a> {
     /// Stand-off radius per hover point (m, see [`super::standoff`]): the USV's stage end points
     /// keep within [`STANDOFF_BAND`] of it.
     pub standoff: Vec<f64>,
+    /// Per hover point, the least horizontal distance kept from each of its targets, or `None`.
+    /// Set when the USV waits under the UAV (stand-off 0): then the targets must sit at another
+    /// elevation than the USV (SPEC.md section 7); see [`SEPARATION`].
+    pub separation: Vec<Option<f64>>,
+    /// Starting hover positions (the centroids, or points that satisfy the separation).
+    pub start_hover: Vec<Vector2<f64>>,
 }
+
+/// Least horizontal target distance (m) of a hover point whose USV waits under the UAV: at 60 m
+/// a target's `cos φ` is 0.86 while the USV's stays above 0.97 within the link's reach at `p_c`,
+/// so a zero-forced sensing beam costs a few times MRT instead of hundreds.
+pub const SEPARATION: f64 = 60.0;
 
 /// Half-width (m) of the band around the stand-off radius where P3 keeps the USV's stage end
 /// points.
@@ -256,13 +267,44 @@ fn usv_point(
     None
 }
 
-/// The starting point of the SCA: centroids as hover points, the USV right below the UAV
+/// A hover position near `centroid` at least `sep` and at most `reach` from every target,
+/// with the least detour between `prev` and `next`; `None` if there is none.
+pub fn separated_start(
+    targets: &[Vector2<f64>],
+    centroid: &Vector2<f64>,
+    sep: f64,
+    reach: f64,
+    prev: &Vector2<f64>,
+    next: &Vector2<f64>,
+) -> Option<Vector2<f64>> {
+    let mut best: Option<(f64, Vector2<f64>)> = None;
+    for i in 0..72 {
+        let a = i as f64 * 5f64.to_radians();
+        let u = Vector2::new(a.cos(), a.sin());
+        for j in 0..=60 {
+            let q = centroid + u * (j as f64 * 2.5);
+            let ok = targets.iter().all(|t| {
+                let d = (q - t).norm();
+                d >= sep + 1.0 && d <= reach - 1.0
+            });
+            if ok {
+                let detour = (q - prev).norm() + (next - q).norm();
+                if best.is_none_or(|(b, _)| detour < b) {
+                    best = Some((detour, q));
+                }
+            }
+        }
+    }
+    best.map(|(_, q)| q)
+}
+
+/// The starting point of the SCA: centroids (or separated starts) as hover points, the USV right below the UAV
 /// (pushed out of obstacles), hover times from (timeconstraint) at the centroids, flying times
 /// at the team's cruise speed.
 pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     let p = input.params;
     let e_count = input.e();
-    let hover: Vec<Vector2<f64>> = input.clusters.iter().map(|c| c.centroid).collect();
+    let hover: Vec<Vector2<f64>> = input.start_hover.clone();
     let mut arrive = Vec::with_capacity(e_count);
     let mut leave = Vec::with_capacity(e_count);
     for (e, q) in hover.iter().enumerate() {
@@ -400,6 +442,16 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
             let t = input.targets[k];
             let d = [v(q[e][0]) - t.x, v(q[e][1]) - t.y];
             pr.soc(vec![c(reach), d[0].clone(), d[1].clone()]); // (sensingconstraint)
+            if let Some(sep) = input.separation[e] {
+                // ‖q − t‖ ≥ sep, linearized: n̂ · (q − t) ≥ sep (an inner bound).
+                let off = x.hover[e] - t;
+                let n = if off.norm() > 1e-9 {
+                    off / off.norm()
+                } else {
+                    Vector2::new(1.0, 0.0)
+                };
+                pr.nonneg(d[0].clone() * n.x + d[1].clone() * n.y - sep);
+            }
             // (timeconstraint): Γ d⁴ / C ≤ t_h  ⇔  ‖q − t‖² + H² ≤ sqrt(C/Γ) sqrt(t_h).
             pr.rotated_soc(v(r) * k_lin - h * h, c(1.0), d.to_vec());
         }

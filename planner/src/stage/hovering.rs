@@ -64,6 +64,8 @@ pub struct AlternationReport {
     pub feasibility_phase: bool,
     /// Whether the schedule was recomputed on the final path.
     pub rescheduled: bool,
+    /// P5's objective at the start and after every accepted step of the kept alternation run.
+    pub objective_history: Vec<f64>,
 }
 
 /// Solution of P5 for one hover.
@@ -101,6 +103,15 @@ pub enum HoverError {
 struct Evaluated {
     beams: Vec<SlotBeams>,
     objective: f64,
+}
+
+struct Alternated {
+    path: Vec<Vector2<f64>>,
+    eval: Evaluated,
+    iterations: usize,
+    change: f64,
+    stop: StopReason,
+    history: Vec<f64>,
 }
 
 impl HoverStage<'_> {
@@ -142,11 +153,14 @@ impl HoverStage<'_> {
         &self,
         mut path: Vec<Vector2<f64>>,
         plan: &[Vec<super::beams::ScheduledTarget>],
-    ) -> Result<(Vec<Vector2<f64>>, Evaluated, usize, f64, StopReason), HoverError> {
+    ) -> Result<Alternated, HoverError> {
         let mut best = self.evaluate(&path, plan)?;
+        let mut history = vec![best.objective];
         let mut radius = 10.0;
         let mut change = 0.0;
         let eps = self.params.epsilon;
+        let mut stop = StopReason::IterationCap;
+        let mut iterations = MAX_ALTERNATIONS;
         for it in 1..=MAX_ALTERNATIONS {
             let price: Vec<Vector2<f64>> = best.beams.iter().map(|b| b.usv_gradient).collect();
             let step = UsvStep {
@@ -167,24 +181,28 @@ impl HoverStage<'_> {
                 change = (best.objective - eval.objective) / best.objective.abs().max(1e-12);
                 path = candidate;
                 best = eval;
+                history.push(best.objective);
                 radius = (radius * 2.0).min(40.0);
                 if change < eps {
-                    return Ok((path, best, it, change, StopReason::Converged { change }));
+                    (stop, iterations) = (StopReason::Converged { change }, it);
+                    break;
                 }
             } else {
                 radius /= 2.0;
                 if radius < 0.05 {
-                    return Ok((path, best, it, change, StopReason::NoDescent));
+                    (stop, iterations) = (StopReason::NoDescent, it);
+                    break;
                 }
             }
         }
-        Ok((
+        Ok(Alternated {
             path,
-            best,
-            MAX_ALTERNATIONS,
+            eval: best,
+            iterations,
             change,
-            StopReason::IterationCap,
-        ))
+            stop,
+            history,
+        })
     }
 
     /// The USV's starting path: around the hover point in polar coordinates, radius and angle
@@ -224,22 +242,30 @@ impl HoverStage<'_> {
         let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
         let first = self.evaluate(&path, &plan)?;
         let feasibility_phase = first.beams.iter().any(|b| b.excess > 1e-9);
-        let (mut path, mut eval, mut iterations, mut change, mut stop) =
-            self.alternate(path, &plan)?;
+        let mut run = self.alternate(path, &plan)?;
         let mut rescheduled = false;
         let excess = |e: &Evaluated| e.beams.iter().map(|b| b.excess).fold(0.0, f64::max);
-        if excess(&eval) > 1e-9 {
-            let plan2 = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+        if excess(&run.eval) > 1e-9 {
+            let plan2 = schedule(self.params, &self.uav, &run.path[1..], &self.targets)?;
             if plan2 != plan {
                 rescheduled = true;
-                let (p2, e2, i2, c2, s2) = self.alternate(path.clone(), &plan2)?;
-                if e2.objective < eval.objective {
-                    (path, eval, change, stop) = (p2, e2, c2, s2);
+                let second = self.alternate(run.path.clone(), &plan2)?;
+                let spent = run.iterations;
+                if second.eval.objective < run.eval.objective {
+                    run = second;
                 }
-                iterations += i2;
+                run.iterations += spent;
             }
         }
-        let excess = excess(&eval);
+        let excess = excess(&run.eval);
+        let Alternated {
+            path,
+            eval,
+            iterations,
+            change,
+            stop,
+            history,
+        } = run;
         Ok(HoverSolution {
             usv: path,
             objective: eval.objective,
@@ -251,6 +277,7 @@ impl HoverStage<'_> {
                 stop,
                 feasibility_phase,
                 rescheduled,
+                objective_history: history,
             },
         })
     }

@@ -90,12 +90,44 @@ pub fn schedule(
             .map(|i| correlation(&a[i], &au[n]))
             .fold(0.0, f64::max)
     };
+    // Demand of a group: the zero-forcing energy (W·slots) its targets need at their best slot.
+    let uav3 = at_altitude(params, hover);
+    let gain: Vec<f64> = active
+        .iter()
+        .map(|t| {
+            models::signal::mrt_sensing_snr(params, 1.0, models::signal::distance(&uav3, &t.1))
+        })
+        .collect();
+    let unit_cost =
+        |i: usize, n: usize| 1.0 / (gain[i] * (1.0 - correlation(&a[i], &au[n])).max(1e-9));
+    let demand: Vec<f64> = (0..groups)
+        .map(|g| {
+            (0..k)
+                .filter(|&i| color[i] == g)
+                .map(|i| {
+                    active[i].2
+                        * (0..slots)
+                            .map(|n| unit_cost(i, n))
+                            .fold(f64::INFINITY, f64::min)
+                })
+                .sum()
+        })
+        .collect();
     let mut owner = vec![usize::MAX; slots];
     let mut count = vec![0usize; groups];
-    // Every group first takes its best free slot (most constrained groups first), then the
-    // remaining slots go to the groups with the fewest, each taking its cheapest free slot.
+    // Every group first takes its best free slot; then each remaining slot goes to the group
+    // with the most demand per slot it would then have (highest averages), as its cheapest
+    // free slot.
     for _ in 0..slots {
-        let g = (0..groups).min_by_key(|&g| count[g]).unwrap_or(0);
+        let g = match (0..groups).find(|&g| count[g] == 0) {
+            Some(g) => g,
+            None => (0..groups)
+                .max_by(|&x, &y| {
+                    (demand[x] / (count[x] + 1) as f64)
+                        .total_cmp(&(demand[y] / (count[y] + 1) as f64))
+                })
+                .unwrap_or(0),
+        };
         let n = (0..slots)
             .filter(|&n| owner[n] == usize::MAX)
             .min_by(|&x, &y| cost(g, x).total_cmp(&cost(g, y)))
@@ -106,7 +138,6 @@ pub fn schedule(
     // Split each target's requirement over its group's slots, cheapest first: the zero-forcing
     // cost of a unit of SINR in slot n is 1 / (G_k (1 − ρ_kn)); each slot's budget is what p_max
     // leaves after the least communication power there (a margin kept for the beams' coupling).
-    let uav3 = at_altitude(params, hover);
     let mut budget: Vec<f64> = usv
         .iter()
         .map(|b| {
@@ -114,14 +145,6 @@ pub fn schedule(
             (params.p_max - models::thresholds::comm_power_for_distance(params, d)) * BUDGET_SHARE
         })
         .collect();
-    let gain: Vec<f64> = active
-        .iter()
-        .map(|t| {
-            models::signal::mrt_sensing_snr(params, 1.0, models::signal::distance(&uav3, &t.1))
-        })
-        .collect();
-    let unit_cost =
-        |i: usize, n: usize| 1.0 / (gain[i] * (1.0 - correlation(&a[i], &au[n])).max(1e-9));
     // Targets with the fewest cheap slots first.
     let mut by_need: Vec<usize> = (0..k).collect();
     by_need.sort_by(|&x, &y| {
