@@ -55,23 +55,52 @@ fn plan(args: &PlanArgs) -> ExitCode {
     };
     let s = &def.scenario;
     print!("{}", sim::summary::scenario_summary(s));
-    let hover = match planner::plan_hover(s, &planner::hover::plan::HoverOptions::default()) {
-        Ok(h) => h,
-        Err(e) => return fail(EXIT_FAILED, &e.to_string()),
-    };
-    print!("{}", sim::report::hover_table(&hover, s.params.slot));
-    let plan = planner::Plan::from_hover(s, planner::Method::Proposed, &hover);
     let out = sim::out_dir(&args.scenario, &def).join("plan.json");
-    if let Err(e) = sim::output::write_json(&out, &plan) {
-        return fail(EXIT_FAILED, &e.to_string());
-    }
-    println!("wrote {}", out.display());
     match args.stage {
-        Stage::Hover => ExitCode::SUCCESS,
-        Stage::Full => fail(
-            EXIT_FAILED,
-            "stage optimization (P4, P5) is not built yet; plan.json has no slots (use --stage hover)",
-        ),
+        Stage::Hover => {
+            let hover = match planner::plan_hover(s, &planner::hover::plan::HoverOptions::default())
+            {
+                Ok(h) => h,
+                Err(e) => return fail(EXIT_FAILED, &e.to_string()),
+            };
+            print!("{}", sim::report::hover_table(&hover, s.params.slot));
+            let plan = planner::Plan::from_hover(s, planner::Method::Proposed, &hover);
+            if let Err(e) = sim::output::write_json(&out, &plan) {
+                return fail(EXIT_FAILED, &e.to_string());
+            }
+            println!("wrote {} (hover points only: no slots)", out.display());
+            ExitCode::SUCCESS
+        }
+        Stage::Full => {
+            let mission = match planner::plan(s) {
+                Ok(m) => m,
+                Err(e) => return fail(EXIT_FAILED, &e.to_string()),
+            };
+            print!(
+                "{}",
+                sim::report::hover_table(&mission.hover, s.params.slot)
+            );
+            let report = planner::verify(s, &mission.plan);
+            print!("{}", sim::report::mission_table(&mission, &report));
+            if let Err(e) = sim::output::write_json(&out, &mission.plan) {
+                return fail(EXIT_FAILED, &e.to_string());
+            }
+            println!("wrote {}", out.display());
+            if report.ok() {
+                ExitCode::SUCCESS
+            } else {
+                let failing: Vec<&str> = report
+                    .margins
+                    .iter()
+                    .filter(|m| !m.ok())
+                    .map(|m| m.name)
+                    .collect();
+                fail(
+                    EXIT_FAILED,
+                    &format!("the plan violates: {}", failing.join(", ")),
+                )
+            }
+        }
     }
 }
 

@@ -70,3 +70,88 @@ pub fn hover_table(h: &HoverPlan, slot: f64) -> String {
     );
     out
 }
+
+/// The full plan: energy split, the verifier's margins, and what every stage's solver did.
+pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String {
+    let mut out = String::new();
+    let p = &m.plan;
+    let _ = writeln!(
+        out,
+        "plan: {:?}, {} slots, {} hover points",
+        p.method,
+        r.slots,
+        p.hover_points.len()
+    );
+    let e = &r.energy_kj;
+    let _ = writeln!(
+        out,
+        "energy (kJ): UAV propulsion {:.2}  UAV radio {:.2}  USV {:.2}  total {:.2}   (P3 estimate {:.2})",
+        e.uav_propulsion, e.uav_radio, e.usv, e.total, p.hover_estimate_kj
+    );
+    let _ = writeln!(out, "constraints (verifier, models only):");
+    let _ = writeln!(
+        out,
+        "  {:<13} {:<30} {:>12} {:<9} {:>6}  status",
+        "name", "equation", "worst", "unit", "at"
+    );
+    for mg in &r.margins {
+        let status = if mg.ok() {
+            "ok".to_string()
+        } else {
+            format!("FAILS at {} places", mg.failing.len())
+        };
+        let _ = writeln!(
+            out,
+            "  {:<13} {:<30} {:>12.4} {:<9} {:>6}  {status}",
+            mg.name, mg.equation, mg.worst, mg.unit, mg.at
+        );
+    }
+    let _ = writeln!(out, "stages:");
+    let _ = writeln!(
+        out,
+        "  {:>5} {:<9} {:>5} {:>6} {:>6} {:>9}  stop",
+        "stage", "mode", "slots", "iters", "extra", "ms"
+    );
+    for s in &m.stages {
+        let (iters, stop) = match (&s.sca, &s.alternation) {
+            (Some(sca), _) => (sca.iterations, sca.stop.to_string()),
+            (_, Some(alt)) => {
+                let mut stop = alt.stop.to_string();
+                if alt.feasibility_phase {
+                    stop.push_str(", feasibility phase");
+                }
+                (alt.iterations, stop)
+            }
+            _ => (0, String::new()),
+        };
+        let extra = if s.extra_hover_slots > 0 {
+            format!("+{}", s.extra_hover_slots)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            out,
+            "  {:>5} {:<9} {:>5} {:>6} {:>6} {:>9.1}  {stop}",
+            s.stage,
+            format!("{:?}", s.mode).to_lowercase(),
+            s.slots,
+            iters,
+            extra,
+            s.solve_ms
+        );
+    }
+    let extra: usize = m.stages.iter().map(|s| s.extra_hover_slots).sum();
+    if extra > 0 {
+        let _ = writeln!(
+            out,
+            "recovery: {extra} hover slots added where P6 could not meet p_max in the planned hover (SPEC.md 7)"
+        );
+    }
+    let t = &p.solve_ms;
+    let _ = writeln!(
+        out,
+        "solve (ms): cluster {:.1}, order {:.1}, refine {:.1}, stages {:.1}, total {:.1}",
+        t.cluster, t.order, t.refine, t.stages, t.total
+    );
+    out
+}

@@ -1,22 +1,49 @@
-//! Every built-in scenario plans and verifies; the plan's energy equals the verifier's.
+//! Every built-in scenario plans and verifies; the plan's energy equals the verifier's; the
+//! paper's trends hold between variants; `plan.json` round-trips.
 
+use planner::Mission;
+use planner::plan::{Mode, Plan};
 use planner::verify::verify;
+use std::sync::OnceLock;
 
-fn plan(name: &str) -> (models::Scenario, planner::Mission) {
-    let s = scenarios::builtin(name).unwrap().scenario;
-    let m = planner::plan(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
-    (s, m)
+/// Plans of every built-in scenario, computed once for all tests of this file (two threads).
+fn plans() -> &'static Vec<(models::Scenario, Mission)> {
+    static PLANS: OnceLock<Vec<(models::Scenario, Mission)>> = OnceLock::new();
+    PLANS.get_or_init(|| {
+        let names = scenarios::builtin_names();
+        let (a, b): (Vec<_>, Vec<_>) = names.iter().enumerate().partition(|(i, _)| i % 2 == 0);
+        let run = |list: Vec<(usize, &&str)>| {
+            list.into_iter()
+                .map(|(i, name)| {
+                    let s = scenarios::builtin(name).unwrap().scenario;
+                    let m = planner::plan(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
+                    (i, (s, m))
+                })
+                .collect::<Vec<_>>()
+        };
+        let (mut x, y) = std::thread::scope(|sc| {
+            let h = sc.spawn(|| run(b));
+            (run(a), h.join().unwrap())
+        });
+        x.extend(y);
+        x.sort_by_key(|(i, _)| *i);
+        x.into_iter().map(|(_, p)| p).collect()
+    })
+}
+
+fn get(name: &str) -> &'static (models::Scenario, Mission) {
+    plans().iter().find(|(s, _)| s.name == name).unwrap()
 }
 
 #[test]
-fn every_builtin_scenario_plans_and_verifies() {
-    for name in scenarios::builtin_names() {
-        let (s, m) = plan(name);
-        let r = verify(&s, &m.plan);
+fn every_builtin_scenario_plans_and_verifies_with_non_negative_margins() {
+    for (s, m) in plans() {
+        let r = verify(s, &m.plan);
         for margin in &r.margins {
             assert!(
                 margin.ok(),
-                "{name}: {} fails: worst {} {} at {} ({:?})",
+                "{}: {} fails: worst {} {} at {} ({:?})",
+                s.name,
                 margin.name,
                 margin.worst,
                 margin.unit,
@@ -24,22 +51,93 @@ fn every_builtin_scenario_plans_and_verifies() {
                 margin.failing
             );
         }
+        assert!(r.slots > 0 && r.slots == m.plan.slots.len());
+    }
+}
+
+#[test]
+fn plan_energy_equals_the_verifiers_recomputation() {
+    for (s, m) in plans() {
         let planned = m.plan.energy_kj.total;
-        let checked = r.energy_kj.total;
+        let checked = verify(s, &m.plan).energy_kj.total;
         assert!(
             (planned - checked).abs() <= 1e-3 * checked,
-            "{name}: plan {planned} kJ vs verifier {checked} kJ"
-        );
-        let extra: usize = m.stages.iter().map(|s| s.extra_hover_slots).sum();
-        eprintln!(
-            "{name}: {} slots, {:.2} kJ (UAV {:.2} + radio {:.2} + USV {:.2}), hover estimate {:.2}, extra hover slots {extra}, {:.0} ms",
-            r.slots,
-            checked,
-            r.energy_kj.uav_propulsion,
-            r.energy_kj.uav_radio,
-            r.energy_kj.usv,
-            m.plan.hover_estimate_kj,
-            m.plan.solve_ms.total
+            "{}: plan {planned} kJ vs verifier {checked} kJ",
+            s.name
         );
     }
+}
+
+#[test]
+fn sca_and_alternation_objectives_never_increase() {
+    for (s, m) in plans() {
+        for st in &m.stages {
+            let h = match (&st.sca, &st.alternation) {
+                (Some(sca), _) => &sca.objective_history,
+                (_, Some(alt)) => &alt.objective_history,
+                _ => continue,
+            };
+            assert!(
+                h.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-12)),
+                "{} stage {} {:?}: {h:?}",
+                s.name,
+                st.stage,
+                st.mode
+            );
+        }
+    }
+}
+
+#[test]
+fn flowing_against_the_route_costs_more_usv_energy() {
+    let up = verify(&get("wave-3").0, &get("wave-3").1.plan)
+        .energy_kj
+        .usv;
+    let down = verify(&get("wave3").0, &get("wave3").1.plan).energy_kj.usv;
+    assert!(up > down, "wave-3 USV {up} kJ vs wave3 {down} kJ");
+}
+
+fn hover_slots(plan: &Plan) -> usize {
+    plan.slots
+        .iter()
+        .filter(|s| s.mode == Mode::Hovering)
+        .count()
+}
+
+#[test]
+fn a_smaller_power_budget_does_not_shorten_the_hovers() {
+    let base = hover_slots(&get("paper-default").1.plan);
+    let small = hover_slots(&get("pmax15").1.plan);
+    assert!(
+        small >= base,
+        "pmax15 {small} hover slots vs paper-default {base}"
+    );
+}
+
+#[test]
+fn plan_json_round_trips_and_reverifies() {
+    let (s, m) = get("wave3");
+    let text = serde_json::to_string(&m.plan).unwrap();
+    let back: Plan = serde_json::from_str(&text).unwrap();
+    assert_eq!(&back, &m.plan);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for key in [
+        "scenario",
+        "method",
+        "params",
+        "order",
+        "hover_points",
+        "slots",
+        "energy_kj",
+        "solve_ms",
+    ] {
+        assert!(v.get(key).is_some(), "plan.json lacks {key}");
+    }
+    assert_eq!(v["method"], "proposed");
+    assert_eq!(
+        v["slots"][0]["w"][0].as_array().unwrap().len(),
+        2,
+        "complex as [re, im]"
+    );
+    assert!(verify(s, &back).ok());
 }

@@ -4,8 +4,8 @@
 use super::cluster::{ClusterOptions, Clustering, cluster};
 use super::order::{Order, OrderOptions, order};
 use super::refine::{
-    RefineError, RefineInput, RefineReport, Refined, SEPARATION, STANDOFF_BAND, refine,
-    separated_start,
+    RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine, separated_start,
+    separations_for,
 };
 use super::standoff::standoff_radius;
 use models::channel::at_altitude;
@@ -99,9 +99,10 @@ pub struct HoverOptions {
     pub order: OrderOptions,
 }
 
-/// Rounds a duration up to whole slots (at least one).
+/// Rounds a duration up to whole slots (at least one), forgiving the solver's last digits
+/// (1e-3 of a slot); callers re-check the constraints at the rounded value.
 fn slots(t: f64, slot: f64) -> usize {
-    ((t / slot) - 1e-9).ceil().max(1.0) as usize
+    ((t / slot) - 1e-3).ceil().max(1.0) as usize
 }
 
 /// Runs the three steps of Section III on a scenario.
@@ -173,9 +174,12 @@ pub fn plan_hover_with(
             .copied()
             .unwrap_or(scenario.end);
         let reach = super::cluster::reach(p, c.targets.len()).unwrap_or(0.0);
-        match separated_start(&targets, &c.centroid, SEPARATION, reach, &prev, &next) {
-            Some(q) => {
-                separation.push(Some(SEPARATION));
+        let start = separations_for(reach).into_iter().find_map(|sep| {
+            separated_start(&targets, &c.centroid, sep, reach, &prev, &next).map(|q| (sep, q))
+        });
+        match start {
+            Some((sep, q)) => {
+                separation.push(Some(sep));
                 start_hover.push(q);
             }
             None => {
@@ -231,7 +235,23 @@ pub fn plan_hover_with(
             position: refined.hover[e],
             centroid: c.centroid,
             targets: c.targets.clone(),
-            hover_slots: slots(refined.hover_time[e], p.slot),
+            hover_slots: {
+                let q = at_altitude(p, &refined.hover[e]);
+                let n_targets = c.targets.len() as f64;
+                let least = c
+                    .targets
+                    .iter()
+                    .map(|&k| {
+                        let d = distance(&q, &scenario.targets[k]);
+                        p.gamma_s_total() / mrt_sensing_snr(p, p.p_sense / n_targets, d)
+                    })
+                    .fold(1.0, f64::max);
+                let mut n = slots(refined.hover_time[e], p.slot);
+                while (n as f64) < least * (1.0 - 1e-9) {
+                    n += 1;
+                }
+                n
+            },
             usv_arrive: refined.usv_arrive[e],
             usv_leave: refined.usv_leave[e],
         })
@@ -412,7 +432,7 @@ mod tests {
         for (target, beta) in [
             ([150.0, 150.0], 11.79),
             ([40.0, 260.0], 11.79),
-            ([150.0, 150.0], 8.0),
+            ([90.0, 200.0], 14.8),
         ] {
             let mut s = scenarios::builtin("paper-default").unwrap().scenario;
             s.targets = vec![Vector2::new(target[0], target[1])];

@@ -110,10 +110,24 @@ pub struct RefineInput<'a> {
     pub start_hover: Vec<Vector2<f64>>,
 }
 
-/// Least horizontal target distance (m) of a hover point whose USV waits under the UAV: at 60 m
-/// a target's `cos φ` is 0.86 while the USV's stays above 0.97 within the link's reach at `p_c`,
-/// so a zero-forced sensing beam costs a few times MRT instead of hundreds.
-pub const SEPARATION: f64 = 60.0;
+/// Range of the least horizontal target distance (m) of a hover point whose USV waits under the
+/// UAV. At 55 m a target's `cos φ` is 0.88 while the USV's stays above 0.97 within the link's
+/// reach at `p_c`, so a zero-forced sensing beam costs a few times MRT instead of hundreds; the
+/// cost per unit of SINR, `1 / (G(d) (1 − ρ))`, is least near 90 m.
+pub const SEPARATION: (f64, f64) = (55.0, 90.0);
+
+/// Separations a cluster of sensing reach `reach` may try, largest first (5 m steps within
+/// [`SEPARATION`], with a 5 m margin to the reach).
+pub fn separations_for(reach: f64) -> Vec<f64> {
+    let top = (reach - 5.0).min(SEPARATION.1);
+    let mut out = Vec::new();
+    let mut sep = top;
+    while sep >= SEPARATION.0 {
+        out.push(sep);
+        sep -= 5.0;
+    }
+    out
+}
 
 /// Half-width (m) of the band around the stand-off radius where P3 keeps the USV's stage end
 /// points.
@@ -184,8 +198,11 @@ impl RefineInput<'_> {
 
     /// Allowed band `[lo, hi]` of the horizontal UAV-USV distance at hover `e`'s stage ends.
     pub fn usv_band(&self, e: usize) -> (f64, f64) {
+        let p = self.params;
         let r = self.standoff[e];
-        let hi = (r + STANDOFF_BAND).max(self.comm_reach());
+        let budget = (p.p_max - p.p_sense).max(p.p_comm);
+        let cap = horizontal_reach(p, comm_distance(p, p.gamma_c, budget)).unwrap_or(0.0);
+        let hi = (r + STANDOFF_BAND).min(cap).max(self.comm_reach());
         let lo = (r - STANDOFF_BAND).max(0.0);
         (lo, hi.max(lo))
     }

@@ -183,15 +183,7 @@ pub fn solve_slot(
     p.zero(zero);
     p.soc(soc);
 
-    let sol = match p.solve() {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!(
-                "DEBUG P6 fail uav={uav:?} usv={usv:?} targets={targets:?} budget={budget:?}"
-            );
-            return Err(e);
-        }
-    };
+    let sol = p.solve()?;
     let beam = |(re, im): &(Vec<Var>, Vec<Var>)| {
         CVector::from_fn(m, |i, _| Complex64::new(sol.get(re[i]), sol.get(im[i])))
     };

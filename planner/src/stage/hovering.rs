@@ -282,3 +282,134 @@ impl HoverStage<'_> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use models::CVector;
+    use models::channel::comm_channel;
+    use models::signal::{hovering_comm_sinr, rate, sensing_sinr_mrc};
+    use num_complex::Complex64;
+
+    /// Checks a hover solution with the models: rate every slot, cumulative SNR, budget.
+    fn check(stage: &HoverStage<'_>, sol: &HoverSolution) {
+        let p = stage.params;
+        let q = at_altitude(p, &stage.uav);
+        let mut snr = vec![0.0; stage.targets.len()];
+        for (n, b) in sol.beams.iter().enumerate() {
+            let usv = sol.usv[n + 1];
+            let h = comm_channel(p, &q, &usv, Complex64::new(1.0, 0.0));
+            let vs: Vec<&CVector> = b.v.iter().map(|(_, v)| v).collect();
+            let r = rate(hovering_comm_sinr(p, &h, &b.w, &vs));
+            assert!(r >= p.gamma_c * (1.0 - 1e-5), "slot {n}: rate {r}");
+            assert!(
+                b.power <= p.p_max * (1.0 + 1e-6),
+                "slot {n}: power {}",
+                b.power
+            );
+            for (k, (idx, v)) in b.v.iter().enumerate() {
+                let others: Vec<&CVector> =
+                    b.v.iter()
+                        .enumerate()
+                        .filter(|(j, _)| *j != k)
+                        .map(|(_, (_, v))| v)
+                        .collect();
+                let i = stage.targets.iter().position(|t| t.0 == *idx).unwrap();
+                snr[i] += sensing_sinr_mrc(p, &q, &stage.targets[i].1, v, &others);
+            }
+        }
+        for (i, s) in snr.iter().enumerate() {
+            assert!(
+                *s >= p.gamma_s_total() * (1.0 - 1e-5),
+                "target {i}: cumulative SNR {s}"
+            );
+        }
+        let h = &sol.report.objective_history;
+        assert!(
+            h.windows(2).all(|w| w[1] <= w[0]),
+            "P5 objective increased: {h:?}"
+        );
+    }
+
+    fn params() -> Params {
+        Params {
+            beta_dbm: 11.79,
+            ..Params::default()
+        }
+    }
+
+    #[test]
+    fn four_targets_at_the_same_distance_are_time_shared() {
+        let p = params();
+        let q = Vector2::new(150.0, 150.0);
+        let targets: Vec<(usize, Vector2<f64>, f64)> =
+            [(60.0, 0.0), (-60.0, 0.0), (0.0, 60.0), (0.0, -60.0)]
+                .iter()
+                .enumerate()
+                .map(|(i, (dx, dy))| (i, q + Vector2::new(*dx, *dy), p.gamma_s_total()))
+                .collect();
+        let stage = HoverStage {
+            params: &p,
+            current: &models::Current::None,
+            obstacles: &[],
+            uav: q,
+            usv_from: q + Vector2::new(5.0, 5.0),
+            usv_to: q + Vector2::new(-5.0, 8.0),
+            // Each target needs ~36 W·slots with the USV under the UAV: three slots apiece.
+            slots: 12,
+            targets,
+            start_time: 0.0,
+        };
+        let sol = stage.solve(None).unwrap();
+        assert_eq!(sol.excess, 0.0, "feasible within p_max");
+        for b in &sol.beams {
+            assert!(b.v.len() <= 1, "equidistant targets never share a slot");
+        }
+        check(&stage, &sol);
+    }
+
+    #[test]
+    fn a_usv_starting_at_a_targets_distance_is_handled() {
+        let p = params();
+        let q = Vector2::new(0.0, 0.0);
+        let target = Vector2::new(0.0, 65.0);
+        let stage = HoverStage {
+            params: &p,
+            current: &models::Current::Wave { vw_max: 1.0 },
+            obstacles: &[],
+            uav: q,
+            // The USV starts 65 m from the hover point, exactly the target's distance.
+            usv_from: Vector2::new(65.0, 0.0),
+            usv_to: Vector2::new(10.0, 5.0),
+            slots: 6,
+            targets: vec![(0, target, p.gamma_s_total())],
+            start_time: 0.0,
+        };
+        let sol = stage.solve(None).unwrap();
+        assert_eq!(sol.excess, 0.0);
+        check(&stage, &sol);
+    }
+
+    #[test]
+    fn the_feasibility_phase_recovers_a_bad_start() {
+        // The USV starts right under the UAV next to a target below it (SPEC.md 7: hundreds of
+        // watts): the soft budget lets P7 move it away, and the alternation never goes uphill.
+        let p = params();
+        let q = Vector2::new(0.0, 0.0);
+        let stage = HoverStage {
+            params: &p,
+            current: &models::Current::None,
+            obstacles: &[],
+            uav: q,
+            usv_from: Vector2::new(3.0, 0.0),
+            usv_to: Vector2::new(60.0, 0.0),
+            slots: 10,
+            targets: vec![(0, Vector2::new(0.0, 5.0), p.gamma_s_total())],
+            start_time: 0.0,
+        };
+        let sol = stage.solve(None).unwrap();
+        assert!(sol.report.feasibility_phase);
+        assert_eq!(sol.excess, 0.0, "recovered: {:?}", sol.report);
+        check(&stage, &sol);
+    }
+}
