@@ -59,6 +59,119 @@ impl CurrentField for Current {
     }
 }
 
+/// How the true current differs from the planner's model (the scenario's `[truth]` table).
+/// The default is the model itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Truth {
+    /// Amplitude factor of the true field relative to the model (1 = the model).
+    pub scale: f64,
+    /// Shift of the pattern (m): the truth at `b` is the model at `b − shift`.
+    pub shift: [f64; 2],
+    /// Amplitude (m/s) of a uniform sinusoidal gust added to the field.
+    pub gust_amplitude: f64,
+    /// Period of the gust (s).
+    pub gust_period: f64,
+    /// Direction of the gust (degrees from +x, counter-clockwise).
+    pub gust_direction_deg: f64,
+    /// Standard deviation (m/s, per axis) of a random flow, constant per 10 m cell and slot.
+    pub noise: f64,
+    /// Seed of the random flow.
+    pub seed: u64,
+}
+
+impl Default for Truth {
+    fn default() -> Self {
+        Truth {
+            scale: 1.0,
+            shift: [0.0, 0.0],
+            gust_amplitude: 0.0,
+            gust_period: 60.0,
+            gust_direction_deg: 0.0,
+            noise: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl Truth {
+    /// Whether the truth equals the model.
+    pub fn is_model(&self) -> bool {
+        *self == Truth::default()
+    }
+
+    /// Checks the ranges; returns the first offending field and what is allowed.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = [
+            ("scale", self.scale),
+            ("shift[0]", self.shift[0]),
+            ("shift[1]", self.shift[1]),
+            ("gust_amplitude", self.gust_amplitude),
+            ("gust_period", self.gust_period),
+            ("gust_direction_deg", self.gust_direction_deg),
+            ("noise", self.noise),
+        ];
+        for (f, v) in finite {
+            if !v.is_finite() {
+                return Err(format!("truth.{f} = {v}: must be a finite number"));
+            }
+        }
+        if self.scale < 0.0 {
+            return Err(format!("truth.scale = {}: must be >= 0", self.scale));
+        }
+        if self.gust_period <= 0.0 {
+            return Err(format!(
+                "truth.gust_period = {}: must be > 0 s",
+                self.gust_period
+            ));
+        }
+        if self.noise < 0.0 || self.gust_amplitude < 0.0 {
+            return Err("truth.noise and truth.gust_amplitude must be >= 0 m/s".into());
+        }
+        Ok(())
+    }
+}
+
+/// The true current of a simulation: the model field transformed by a [`Truth`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrueCurrent {
+    /// The planner's model.
+    pub model: Current,
+    /// How the truth differs.
+    pub truth: Truth,
+}
+
+/// SplitMix64 finalizer, for the seeded random flow.
+fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl CurrentField for TrueCurrent {
+    fn velocity_at(&self, b: &Vector2<f64>, t: f64) -> Vector2<f64> {
+        let tr = &self.truth;
+        let shifted = b - Vector2::new(tr.shift[0], tr.shift[1]);
+        let mut v = self.model.velocity_at(&shifted, t) * tr.scale;
+        if tr.gust_amplitude > 0.0 {
+            let a = tr.gust_direction_deg.to_radians();
+            let g = tr.gust_amplitude * (2.0 * std::f64::consts::PI * t / tr.gust_period).sin();
+            v += Vector2::new(a.cos(), a.sin()) * g;
+        }
+        if tr.noise > 0.0 {
+            let cell = |x: f64| (x / 10.0).floor() as i64 as u64;
+            let key = mix(tr.seed ^ mix(cell(b.x) ^ mix(cell(b.y) ^ mix(t.floor() as i64 as u64))));
+            let u1 = ((mix(key) >> 11) as f64 + 0.5) / (1u64 << 53) as f64;
+            let u2 = ((mix(key ^ 0xABCD) >> 11) as f64) / (1u64 << 53) as f64;
+            let r = (-2.0 * u1.ln()).sqrt() * tr.noise;
+            let th = 2.0 * std::f64::consts::PI * u2;
+            v += Vector2::new(r * th.cos(), r * th.sin());
+        }
+        v
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

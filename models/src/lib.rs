@@ -18,7 +18,7 @@ pub mod uav_power;
 pub mod usv_energy;
 
 pub use array::CVector;
-pub use current::{Current, CurrentField};
+pub use current::{Current, CurrentField, TrueCurrent, Truth};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
 pub use scenario::{Scenario, ScenarioError};

@@ -1,6 +1,6 @@
 //! The [`Scenario`]: everything the planner and the simulator need to know about one mission.
 
-use crate::current::Current;
+use crate::current::{Current, TrueCurrent, Truth};
 use crate::obstacle::Obstacle;
 use crate::params::{ParamError, Params};
 use crate::thresholds::{comm_distance, sensing_distance_for};
@@ -27,6 +27,9 @@ pub struct Scenario {
     pub obstacles: Vec<Obstacle>,
     /// Current model used for planning.
     pub current: Current,
+    /// How the simulator's true current differs from the model (default: not at all).
+    #[serde(default)]
+    pub truth: Truth,
 }
 
 /// A scenario that is well-formed but cannot describe a mission.
@@ -74,6 +77,9 @@ pub enum ScenarioError {
         /// Obstacle radius.
         r: f64,
     },
+    /// The `[truth]` table is out of range.
+    #[error("{0}")]
+    Truth(String),
     /// No targets.
     #[error("targets: at least one target is needed")]
     NoTargets,
@@ -102,6 +108,14 @@ pub enum ScenarioError {
 }
 
 impl Scenario {
+    /// The simulator's true current: the model transformed by [`Scenario::truth`].
+    pub fn true_current(&self) -> TrueCurrent {
+        TrueCurrent {
+            model: self.current.clone(),
+            truth: self.truth.clone(),
+        }
+    }
+
     /// Checks that the scenario describes a mission the model can plan (not that a plan exists).
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.params.validate()?;
@@ -146,6 +160,7 @@ impl Scenario {
         if self.targets.is_empty() {
             return Err(ScenarioError::NoTargets);
         }
+        self.truth.validate().map_err(ScenarioError::Truth)?;
         let h = self.params.altitude;
         let ds = sensing_distance_for(&self.params, 1);
         if ds < h {

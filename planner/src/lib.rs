@@ -6,6 +6,7 @@
 pub mod conic;
 pub mod hover;
 pub mod mission;
+pub mod mpc;
 pub mod plan;
 pub mod sca;
 pub mod stage;

@@ -20,6 +20,11 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+/// Fraction of `p_max` the offline hovering beams leave unused, so that the in-loop replanner
+/// has room for its link margin and tracking errors (the plan is verified against the full
+/// `p_max`).
+pub const HOVER_POWER_HEADROOM: f64 = 0.1;
+
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
@@ -180,6 +185,8 @@ pub fn plan_stages(
             usv_to,
             slots: hover.flying_slots[e],
             start_time: slots.len() as f64 * p.slot,
+            max_iterations: crate::stage::flying::MAX_ITERATIONS,
+            terminal_speed: None,
         };
         let sol = stage
             .solve(None)
@@ -213,9 +220,13 @@ pub fn plan_stages(
             .map(|&k| (k, scenario.targets[k], p.gamma_s_total()))
             .collect();
         let mut extra = 0;
+        let hover_params = models::Params {
+            p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
+            ..p.clone()
+        };
         let solution = loop {
             let stage = HoverStage {
-                params: p,
+                params: &hover_params,
                 current,
                 obstacles: &scenario.obstacles,
                 uav: point.position,

@@ -5,3 +5,7 @@ pub mod flying;
 pub mod hovering;
 pub mod schedule;
 pub mod usv;
+
+/// Extra clearance (m) the planner keeps from every obstacle's safety circle, so that the
+/// simulated hull's tracking error (a few decimetres) does not cross it.
+pub const OBSTACLE_BUFFER: f64 = 0.5;

@@ -18,6 +18,9 @@
 //! [[obstacles]]
 //! center = [150.0, 100.0]
 //! radius = 10.0                 # optional; params.obstacle_radius when absent
+//! [truth]                       # optional: how the simulator's current differs from the model
+//! scale = 1.2                   # amplitude factor; also shift = [dx, dy], gust_amplitude,
+//!                               # gust_period, gust_direction_deg, noise, seed
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables
@@ -59,6 +62,8 @@ struct RawScenario {
     targets: RawTargets,
     #[serde(default)]
     obstacles: Vec<RawObstacle>,
+    #[serde(default)]
+    truth: models::Truth,
 }
 
 fn still_water() -> Current {
@@ -261,6 +266,7 @@ fn build(raw: RawScenario, file: &str) -> Result<Definition, LoadError> {
         targets: layout.generate(),
         obstacles,
         current: raw.current,
+        truth: raw.truth,
     };
     scenario.validate().map_err(|e| invalid(e.to_string()))?;
     Ok(Definition {

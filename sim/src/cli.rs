@@ -15,14 +15,14 @@ pub struct Cli {
     pub command: Option<Command>,
     /// Arguments of `run` when no subcommand is given.
     #[command(flatten)]
-    pub run: ScenarioArgs,
+    pub run: RunArgs,
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Plan a scenario and fly the plan in the physics world (the default).
-    Run(ScenarioArgs),
+    Run(RunArgs),
     /// Plan a scenario, verify the plan and write `plan.json`.
     Plan(PlanArgs),
     /// List the built-in scenarios.
@@ -41,6 +41,23 @@ pub struct ScenarioArgs {
     /// Output folder [default: out/<scenario>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+}
+
+/// Arguments of `run`.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Scenario and output folder.
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Fly the offline plan open loop (no in-loop replanning), for comparison.
+    #[arg(long)]
+    pub no_replan: bool,
+    /// Do not write `recording.rrd`.
+    #[arg(long)]
+    pub no_recording: bool,
+    /// Physics substeps per slot.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub substeps: u32,
 }
 
 /// Arguments of `plan`.

@@ -2,9 +2,14 @@
 //! in-loop replanner and the recordings arrive with the planner (see the README's status).
 
 pub mod cli;
+pub mod job;
 pub mod output;
+pub mod plots;
+pub mod record;
 pub mod report;
+pub mod run;
 pub mod summary;
+pub mod world;
 
 use cli::ScenarioArgs;
 use scenarios::{Definition, LoadError};

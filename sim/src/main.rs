@@ -1,7 +1,7 @@
 //! `sim`: plan and co-simulate an ISAC UAV-USV inspection mission. See `sim --help`.
 
 use clap::Parser;
-use sim::cli::{Cli, Command, PlanArgs, ScenarioArgs, Stage};
+use sim::cli::{Cli, Command, PlanArgs, RunArgs, Stage};
 use std::process::ExitCode;
 
 /// Exit status of bad input (unknown scenario, bad file, bad arguments).
@@ -13,9 +13,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::List) => list(),
-        Some(Command::Run(args)) => not_yet(&args, "run"),
+        Some(Command::Run(args)) => run(&args),
         Some(Command::Plan(args)) => plan(&args),
-        None => not_yet(&cli.run, "run"),
+        None => run(&cli.run),
     }
 }
 
@@ -36,16 +36,26 @@ fn list() -> ExitCode {
     }
 }
 
-fn not_yet(args: &ScenarioArgs, what: &str) -> ExitCode {
-    let def = match sim::load_scenario(args) {
+fn run(args: &RunArgs) -> ExitCode {
+    let def = match sim::load_scenario(&args.scenario) {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
-    print!("{}", sim::summary::scenario_summary(&def.scenario));
-    fail(
-        EXIT_FAILED,
-        &format!("`{what}`: the planner is not built yet (scenario is valid)"),
-    )
+    let out = sim::out_dir(&args.scenario, &def);
+    match sim::job::run_job(&def, &out, args) {
+        Ok(result) => {
+            print!("{}", sim::job::run_table(&result));
+            if result.verify.ok() {
+                ExitCode::SUCCESS
+            } else {
+                fail(
+                    EXIT_FAILED,
+                    "the offline plan violates a constraint (see summary.json)",
+                )
+            }
+        }
+        Err(e) => fail(EXIT_FAILED, &e),
+    }
 }
 
 fn plan(args: &PlanArgs) -> ExitCode {

@@ -500,7 +500,7 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
                 pr.nonneg(
                     v(b[0]) * n.x + v(b[1]) * n.y
                         - (n.x * o.center.x + n.y * o.center.y)
-                        - o.radius,
+                        - (o.radius + crate::stage::OBSTACLE_BUFFER),
                 );
             }
         }

@@ -130,6 +130,21 @@ pub fn solve_slot(
     targets: &[ScheduledTarget],
     budget: Budget,
 ) -> Result<SlotBeams, SolveError> {
+    solve_slot_robust(params, uav, usv, &[], targets, budget)
+}
+
+/// P6 with the communication constraint also imposed at `also` (positions near the predicted
+/// USV position `usv`), so that the beams tolerate the USV's tracking error: the in-loop
+/// replanner designs beams for a predicted position that the realized one misses by a metre or
+/// two, and the 39 dB SINR of Γ_c = 13 bit/s/Hz leaves no room for sensing leakage.
+pub fn solve_slot_robust(
+    params: &Params,
+    uav: &Vector3<f64>,
+    usv: &Vector2<f64>,
+    also: &[Vector2<f64>],
+    targets: &[ScheduledTarget],
+    budget: Budget,
+) -> Result<SlotBeams, SolveError> {
     let m = params.antennas;
     let gamma_c = params.comm_snr_threshold();
     let mut p = Problem::new();
@@ -177,6 +192,12 @@ pub fn solve_slot(
         let interf: Vec<&(Vec<Var>, Vec<Var>)> = vs.iter().collect();
         sinr_rows(g, &w, &interf, gamma_c)
     };
+    for b in also {
+        let (_, soc) = comm_rows(&usv_channel(params, uav, b));
+        // The phase of w is fixed by the nominal position; elsewhere gᴴw is complex, so the
+        // constraint uses |gᴴ w| ≥ Re(e^{-jθ} gᴴ w): the SOC on Re alone is a safe inner bound.
+        p.soc(soc);
+    }
     let first_comm_row = p.rows();
     let g_usv = usv_channel(params, uav, usv);
     let (zero, soc) = comm_rows(&g_usv);

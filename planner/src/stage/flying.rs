@@ -57,6 +57,11 @@ pub struct FlyingStage<'a> {
     pub slots: usize,
     /// Mission time at the stage start (s), for time-varying currents.
     pub start_time: f64,
+    /// SCA iteration cap ([`MAX_ITERATIONS`] when planning; fewer in the in-loop replanner).
+    pub max_iterations: usize,
+    /// Speed cap of the last slot (m/s), so that a vehicle with finite acceleration can stop at
+    /// the hover point; `None` (the paper's model) leaves only `v_uav_max`.
+    pub terminal_speed: Option<f64>,
 }
 
 /// Trajectories of a flying stage: `slots + 1` points each (index 0 = stage start).
@@ -171,6 +176,11 @@ impl FlyingStage<'_> {
             let speed = pr.var("speed");
             pr.soc(vec![v(speed), vel[0].clone(), vel[1].clone()]);
             pr.le(v(speed), c(p.v_uav_max)); // (p18h)
+            if n == n_slots
+                && let Some(vt) = self.terminal_speed
+            {
+                pr.le(v(speed), c(vt.min(p.v_uav_max)));
+            }
             let cube = pr.var("speed_cubed");
             pr.power(1.0 / 3.0, v(cube), c(1.0), v(speed)); // speed³ ≤ cube
             // ξ trick: ξ² g ≥ 1 with g the lower bound of ξ² + ‖v‖²/v0² at the previous iterate.
@@ -219,7 +229,7 @@ impl FlyingStage<'_> {
                     pr.nonneg(
                         b[n][0].clone() * nrm.x + b[n][1].clone() * nrm.y
                             - (nrm.x * o.center.x + nrm.y * o.center.y)
-                            - o.radius
+                            - (o.radius + crate::stage::OBSTACLE_BUFFER)
                             + v(slack),
                     );
                     pr.minimize(&(v(slack) * (PENALTY * scale)));
@@ -244,7 +254,7 @@ impl FlyingStage<'_> {
         let (x, report) = crate::sca::run(
             x0,
             self.params.epsilon,
-            MAX_ITERATIONS,
+            self.max_iterations,
             |x| self.merit(x),
             |x, _| self.subproblem(x),
             |a, b, l| FlyingTrajectory {
@@ -288,6 +298,8 @@ mod tests {
             usv_to: Vector2::new(110.0, 55.0),
             slots,
             start_time: 0.0,
+            max_iterations: MAX_ITERATIONS,
+            terminal_speed: None,
         }
     }
 

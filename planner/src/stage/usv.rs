@@ -73,7 +73,7 @@ impl UsvStep<'_> {
                     pr.nonneg(
                         v(bb[0]) * n.x + v(bb[1]) * n.y
                             - (n.x * o.center.x + n.y * o.center.y)
-                            - o.radius
+                            - (o.radius + super::OBSTACLE_BUFFER)
                             + v(slack),
                     );
                     pr.minimize(&(v(slack) * (PENALTY * scale)));

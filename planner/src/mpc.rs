@@ -1,0 +1,551 @@
+//! The in-loop replanner: at every slot the simulator measures both vehicles and asks for the
+//! next slot's set-points and beams. The rest of the current stage is re-solved from the
+//! measured state to the stage's fixed end, warm-started from the previous solution: P4 while
+//! flying; P7 (one trust-region step over the rest of the hover, priced by P6's duals) and P6
+//! (the current slot) while hovering. Hover points, order and stage timing stay as planned.
+//!
+//! Sensing adapts to what was achieved: a target's per-slot SINR targets are its planned shares
+//! rescaled so that the remaining slots deliver the remaining cumulative requirement. The beams
+//! are designed for the predicted positions with a link margin, since the realized positions
+//! differ by the tracking error.
+//!
+//! A failed re-solve does not stop the simulation: the slot follows the offline plan and the
+//! command says so (a designed recovery, reported in `slots.csv` and `summary.json`).
+
+use crate::plan::{Mode, Plan};
+use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
+use crate::stage::flying::{FlyingStage, FlyingTrajectory};
+use crate::stage::hovering::EXCESS_PENALTY;
+use crate::stage::schedule::MAX_TARGET_CORRELATION;
+use crate::stage::usv::UsvStep;
+use models::array::{inner, steering};
+use models::channel::{at_altitude, on_water};
+use models::signal::{distance, mrt_beam, sensing_sinr_mrc};
+use models::thresholds::comm_power_for_distance;
+use models::{CVector, Scenario};
+use nalgebra::Vector2;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// SCA iterations of an in-loop P4 re-solve.
+pub const MPC_ITERATIONS: usize = 4;
+
+/// Options of the replanner.
+#[derive(Debug, Clone, Copy)]
+pub struct MpcOptions {
+    /// Extra SINR margin (dB) the beams are designed with.
+    pub link_margin_db: f64,
+    /// Extra factor on each slot's sensing share.
+    pub sensing_margin: f64,
+    /// Radial tracking error (m) of the USV the hovering beams tolerate.
+    pub usv_tolerance: f64,
+    /// How far (m) a hovering re-solve may move the USV's remaining path from the offline one.
+    pub hover_trust: f64,
+    /// Speed cap (m/s) of the last slot of a flying stage, so that the UAV can stop at the
+    /// hover point (the plan's model has no acceleration limit; the physics does).
+    pub arrival_speed: f64,
+}
+
+impl Default for MpcOptions {
+    fn default() -> Self {
+        Self {
+            link_margin_db: 1.0,
+            sensing_margin: 1.03,
+            usv_tolerance: 1.5,
+            hover_trust: 0.5,
+            arrival_speed: 4.0,
+        }
+    }
+}
+
+/// What the replanner did for a slot.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MpcStatus {
+    /// Re-solved.
+    Replanned,
+    /// The re-solve failed; the slot follows the offline plan.
+    Fallback(String),
+    /// Open loop: the offline plan, unchanged.
+    OpenLoop,
+}
+
+/// Set-points and beams for one slot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Command {
+    /// UAV horizontal velocity set-point (m/s).
+    pub uav_velocity: Vector2<f64>,
+    /// USV velocity set-point (m/s).
+    pub usv_velocity: Vector2<f64>,
+    /// Where the UAV should be at the end of the slot.
+    pub uav_target: Vector2<f64>,
+    /// Where the USV should be at the end of the slot.
+    pub usv_target: Vector2<f64>,
+    /// Communication beam.
+    pub w: CVector,
+    /// Sensing beams by target.
+    pub v: BTreeMap<usize, CVector>,
+    /// Wall-clock time of the re-solve (ms).
+    pub solve_ms: f64,
+    /// What happened.
+    pub status: MpcStatus,
+}
+
+/// A stage's slot range in the plan (1-based, inclusive).
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    mode: Mode,
+    first: usize,
+    last: usize,
+}
+
+/// The replanner's state over one simulation.
+pub struct Mpc<'a> {
+    scenario: &'a Scenario,
+    plan: &'a Plan,
+    options: MpcOptions,
+    spans: Vec<Span>,
+    /// Planned per-slot sensing SINR of each target (from the offline beams).
+    planned_share: Vec<BTreeMap<usize, f64>>,
+    /// Warm start: the remaining trajectory of the previous re-solve.
+    previous: Option<FlyingTrajectory>,
+    /// P6 prices (∂power/∂b) of the remaining hover slots.
+    prices: BTreeMap<usize, Vector2<f64>>,
+}
+
+impl<'a> Mpc<'a> {
+    /// A replanner for `plan` (of `scenario`).
+    pub fn new(scenario: &'a Scenario, plan: &'a Plan, options: MpcOptions) -> Self {
+        let mut spans: Vec<Span> = Vec::new();
+        for s in &plan.slots {
+            match spans.last_mut() {
+                Some(sp) if sp.mode == s.mode && sp.last + 1 == s.n => sp.last = s.n,
+                _ => spans.push(Span {
+                    mode: s.mode,
+                    first: s.n,
+                    last: s.n,
+                }),
+            }
+        }
+        let p = &scenario.params;
+        let planned_share = plan
+            .slots
+            .iter()
+            .map(|s| {
+                s.v.iter()
+                    .map(|(&k, v)| {
+                        let others: Vec<&CVector> =
+                            s.v.iter()
+                                .filter(|(j, _)| **j != k)
+                                .map(|(_, b)| &b.0)
+                                .collect();
+                        (
+                            k,
+                            sensing_sinr_mrc(p, &s.uav, &scenario.targets[k], &v.0, &others),
+                        )
+                    })
+                    .collect()
+            })
+            .collect();
+        Mpc {
+            scenario,
+            planned_share,
+            plan,
+            options,
+            spans,
+            previous: None,
+            prices: BTreeMap::new(),
+        }
+    }
+
+    fn span_of(&self, n: usize) -> Span {
+        *self
+            .spans
+            .iter()
+            .find(|s| s.first <= n && n <= s.last)
+            .expect("slot in plan")
+    }
+
+    fn pos(&self, n: usize) -> (Vector2<f64>, Vector2<f64>) {
+        if n == 0 {
+            return (self.scenario.start, self.scenario.start);
+        }
+        let s = &self.plan.slots[n - 1];
+        (Vector2::new(s.uav.x, s.uav.y), s.usv)
+    }
+
+    /// The offline plan's command for slot `n` from the measured state (used open loop and as
+    /// the fallback): head for the planned positions.
+    pub fn offline(&self, n: usize, uav: Vector2<f64>, usv: Vector2<f64>, closed: bool) -> Command {
+        let dt = self.scenario.params.slot;
+        let (q1, b1) = self.pos(n);
+        let (q0, b0) = if closed { (uav, usv) } else { self.pos(n - 1) };
+        let s = &self.plan.slots[n - 1];
+        Command {
+            uav_velocity: (q1 - q0) / dt,
+            usv_velocity: (b1 - b0) / dt,
+            uav_target: q1,
+            usv_target: b1,
+            w: s.w.0.clone(),
+            v: s.v.iter().map(|(k, b)| (*k, b.0.clone())).collect(),
+            solve_ms: 0.0,
+            status: MpcStatus::OpenLoop,
+        }
+    }
+
+    /// Parameters with a link margin (dB) applied to Γ_c.
+    fn margined(&self, margin_db: f64) -> models::Params {
+        let mut p = self.scenario.params.clone();
+        let snr = p.comm_snr_threshold() * 10f64.powf(margin_db / 10.0);
+        p.gamma_c = (1.0 + snr).log2();
+        p
+    }
+
+    /// Re-solves for slot `n` from the measured positions; `sensed` is each target's cumulative
+    /// realized sensing SNR so far.
+    pub fn step(
+        &mut self,
+        n: usize,
+        uav: Vector2<f64>,
+        usv: Vector2<f64>,
+        sensed: &[f64],
+    ) -> Command {
+        let t0 = Instant::now();
+        let span = self.span_of(n);
+        let result = match span.mode {
+            Mode::Flying => self.flying(n, span, uav, usv),
+            Mode::Hovering => self.hovering(n, span, uav, usv, sensed),
+        };
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        match result {
+            Ok(mut c) => {
+                c.solve_ms = ms;
+                c
+            }
+            Err(reason) => {
+                self.previous = None;
+                let mut c = self.offline(n, uav, usv, true);
+                c.status = MpcStatus::Fallback(reason);
+                c.solve_ms = ms;
+                c
+            }
+        }
+    }
+
+    fn flying(
+        &mut self,
+        n: usize,
+        span: Span,
+        uav: Vector2<f64>,
+        usv: Vector2<f64>,
+    ) -> Result<Command, String> {
+        let s = self.scenario;
+        let p = &s.params;
+        let dt = p.slot;
+        let remaining = span.last - n + 1;
+        let (q_end, b_end) = self.pos(span.last);
+        // Warm start: the previous solution without its first step, else the offline plan.
+        let mut init = match self.previous.take() {
+            Some(prev) if prev.uav.len() == remaining + 2 => FlyingTrajectory {
+                uav: prev.uav[1..].to_vec(),
+                usv: prev.usv[1..].to_vec(),
+            },
+            _ => FlyingTrajectory {
+                uav: (n - 1..=span.last).map(|m| self.pos(m).0).collect(),
+                usv: (n - 1..=span.last).map(|m| self.pos(m).1).collect(),
+            },
+        };
+        init.uav[0] = uav;
+        init.usv[0] = usv;
+        let traj = if remaining == 1 {
+            FlyingTrajectory {
+                uav: vec![uav, q_end],
+                usv: vec![usv, b_end],
+            }
+        } else {
+            let mut stage = FlyingStage {
+                params: p,
+                current: &s.current,
+                obstacles: &s.obstacles,
+                uav_from: uav,
+                uav_to: q_end,
+                usv_from: usv,
+                usv_to: b_end,
+                slots: remaining,
+                start_time: (n - 1) as f64 * dt,
+                max_iterations: MPC_ITERATIONS,
+                terminal_speed: Some(self.options.arrival_speed),
+            };
+            // The arrival cap may not fit a vehicle that is behind; then solve without it.
+            match stage.solve(Some(init.clone())) {
+                Ok(sol) => sol.trajectory,
+                Err(_) => {
+                    stage.terminal_speed = None;
+                    stage
+                        .solve(Some(init))
+                        .map_err(|(it, e)| format!("P4 iteration {it}: {e}"))?
+                        .trajectory
+                }
+            }
+        };
+        let (q1, b1) = (traj.uav[1], traj.usv[1]);
+        let q3 = at_altitude(p, &q1);
+        let a = steering(p.array, p.antennas, &q3, &on_water(&b1));
+        let margin = 10f64.powf(self.options.link_margin_db / 10.0);
+        let power = (comm_power_for_distance(p, distance(&q3, &b1)) * margin).min(p.p_max);
+        let w = mrt_beam(&a, power);
+        self.previous = Some(traj);
+        Ok(Command {
+            uav_velocity: (q1 - uav) / dt,
+            usv_velocity: (b1 - usv) / dt,
+            uav_target: q1,
+            usv_target: b1,
+            w,
+            v: BTreeMap::new(),
+            solve_ms: 0.0,
+            status: MpcStatus::Replanned,
+        })
+    }
+
+    /// Per-slot sensing targets of slot `m` when `n` is the current slot: each target's planned
+    /// shares over the rest of the hover, rescaled so that the slots `n..` deliver its remaining
+    /// requirement. A target with need left but no planned slot left gets it all now. The
+    /// second value says, per target, whether `m` is its last planned slot.
+    fn schedule_at(
+        &self,
+        m: usize,
+        n: usize,
+        span: Span,
+        sensed: &[f64],
+    ) -> (Vec<ScheduledTarget>, Vec<bool>) {
+        let s = self.scenario;
+        let p = &s.params;
+        let mut remaining_share: BTreeMap<usize, f64> = BTreeMap::new();
+        let mut last_slot: BTreeMap<usize, usize> = BTreeMap::new();
+        for j in n..=span.last {
+            for (&k, &g) in &self.planned_share[j - 1] {
+                *remaining_share.entry(k).or_default() += g;
+                last_slot.insert(k, j);
+            }
+        }
+        let need =
+            |k: usize| (p.gamma_s_total() - sensed[k]).max(0.0) * self.options.sensing_margin;
+        let mut out = Vec::new();
+        let mut last = Vec::new();
+        for (&k, &g) in &self.planned_share[m - 1] {
+            let total = remaining_share[&k];
+            if need(k) > 0.0 && total > 0.0 {
+                out.push(ScheduledTarget {
+                    index: k,
+                    position: s.targets[k],
+                    sinr: g * need(k) / total,
+                });
+                last.push(last_slot[&k] == m);
+            }
+        }
+        if m == n {
+            // Targets of this hover whose planned slots are all behind them: the neediest one
+            // that the array can separate from this slot's targets takes this slot (one at a
+            // time, since such targets may be inseparable from each other).
+            let stage = self.plan.slots[span.first - 1].stage;
+            let uav = at_altitude(p, &self.pos(span.last).0);
+            let steer = |k: usize| steering(p.array, p.antennas, &uav, &on_water(&s.targets[k]));
+            let separable = |k: usize, out: &[ScheduledTarget]| {
+                let a = steer(k);
+                out.iter().all(|t| {
+                    let b = steer(t.index);
+                    inner(&a, &b).norm_sqr() / (a.norm_squared() * b.norm_squared())
+                        <= MAX_TARGET_CORRELATION
+                })
+            };
+            let mut orphans: Vec<usize> = self.plan.hover_points[stage]
+                .targets
+                .iter()
+                .copied()
+                .filter(|&k| need(k) > 1e-9 && !remaining_share.contains_key(&k))
+                .collect();
+            orphans.sort_by(|&a, &b| need(b).total_cmp(&need(a)));
+            if let Some(k) = orphans.into_iter().find(|&k| separable(k, &out)) {
+                out.push(ScheduledTarget {
+                    index: k,
+                    position: s.targets[k],
+                    sinr: need(k),
+                });
+                last.push(true);
+            }
+        }
+        (out, last)
+    }
+
+    /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
+    /// the USV's radial tracking error, the budget treated as hardware: first the robust beams
+    /// within `p_max`, then nominal ones with shrinking link margins within it, and only then
+    /// over it (reported as a violation by the simulator).
+    fn hover_beams(
+        &self,
+        n: usize,
+        q3: &nalgebra::Vector3<f64>,
+        b1: &Vector2<f64>,
+        sched: &[ScheduledTarget],
+        last: &[bool],
+    ) -> Result<crate::stage::beams::SlotBeams, String> {
+        let q = Vector2::new(q3.x, q3.y);
+        let radial = (b1 - q)
+            .try_normalize(1e-9)
+            .unwrap_or(Vector2::new(1.0, 0.0));
+        let tol = self.options.usv_tolerance;
+        let also = [b1 + radial * tol, b1 - radial * tol];
+        let pm = self.margined(self.options.link_margin_db);
+        let mut beams = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard);
+        for margin in [1.0f64, 0.5, 0.2, 0.05] {
+            if beams.is_ok() {
+                break;
+            }
+            let pmm = self.margined(margin.min(self.options.link_margin_db));
+            beams = solve_slot(&pmm, q3, b1, sched, Budget::Hard);
+        }
+        // Still over budget: sense less in this slot, first only targets that have later slots
+        // (the rescaling makes it up there), then all of them, down to communication only.
+        let pmm = self.margined(0.05f64.min(self.options.link_margin_db));
+        for (scale, spare_last) in [
+            (0.8, true),
+            (0.6, true),
+            (0.3, true),
+            (0.0, true),
+            (0.8, false),
+            (0.5, false),
+            (0.0, false),
+        ] {
+            if beams.is_ok() {
+                break;
+            }
+            let less: Vec<ScheduledTarget> = sched
+                .iter()
+                .zip(last)
+                .map(|(t, &is_last)| {
+                    let f = if spare_last && is_last { 1.0 } else { scale };
+                    ScheduledTarget {
+                        sinr: t.sinr * f,
+                        ..*t
+                    }
+                })
+                .filter(|t| t.sinr > 0.0)
+                .collect();
+            beams = solve_slot(&pmm, q3, b1, &less, Budget::Hard);
+        }
+        beams
+            .or_else(|_| {
+                solve_slot(
+                    &pmm,
+                    q3,
+                    b1,
+                    sched,
+                    Budget::Soft {
+                        penalty: EXCESS_PENALTY,
+                    },
+                )
+            })
+            .map_err(|e| format!("P6 slot {n}: {e}"))
+    }
+
+    /// Re-designs the beams of a command for where the vehicles are *predicted* to be at the
+    /// end of the slot (the simulator's one-slot prediction with the model current), when that
+    /// differs from where the command wanted them. Keeps the command's beams if it fails.
+    pub fn redesign_beams(
+        &self,
+        n: usize,
+        command: &mut Command,
+        uav: Vector2<f64>,
+        usv: Vector2<f64>,
+        sensed: &[f64],
+    ) {
+        let p = &self.scenario.params;
+        let span = self.span_of(n);
+        let q3 = at_altitude(p, &uav);
+        match span.mode {
+            Mode::Flying => {
+                let a = steering(p.array, p.antennas, &q3, &on_water(&usv));
+                let margin = 10f64.powf(self.options.link_margin_db / 10.0);
+                let power = (comm_power_for_distance(p, distance(&q3, &usv)) * margin).min(p.p_max);
+                command.w = mrt_beam(&a, power);
+            }
+            Mode::Hovering => {
+                let (sched, last) = self.schedule_at(n, n, span, sensed);
+                if let Ok(b) = self.hover_beams(n, &q3, &usv, &sched, &last) {
+                    command.w = b.w;
+                    command.v = b.v.into_iter().collect();
+                }
+            }
+        }
+    }
+
+    fn hovering(
+        &mut self,
+        n: usize,
+        span: Span,
+        uav: Vector2<f64>,
+        usv: Vector2<f64>,
+        sensed: &[f64],
+    ) -> Result<Command, String> {
+        let s = self.scenario;
+        let p = &s.params;
+        let dt = p.slot;
+        let q = self.pos(span.last).0;
+        let q3 = at_altitude(p, &q);
+        let pm = self.margined(self.options.link_margin_db);
+        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed).0;
+        // The remaining USV path: the offline plan's, starting at the measurement. The re-solve
+        // may move it by at most `hover_trust` from the offline path, which the offline P5
+        // optimized jointly with the beams of every slot.
+        let offline: Vec<Vector2<f64>> = (n - 1..=span.last).map(|m| self.pos(m).1).collect();
+        let mut path = offline.clone();
+        path[0] = usv;
+        if n == span.first || self.prices.is_empty() {
+            let mut prices = BTreeMap::new();
+            for m in n..=span.last {
+                let b = solve_slot(
+                    &pm,
+                    &q3,
+                    &offline[m - n + 1],
+                    &schedule_at(m),
+                    Budget::Soft {
+                        penalty: EXCESS_PENALTY,
+                    },
+                )
+                .map_err(|e| format!("P6 slot {m}: {e}"))?;
+                prices.insert(m, b.usv_gradient);
+            }
+            self.prices = prices;
+        }
+        if path.len() > 2 {
+            let price: Vec<Vector2<f64>> = (n..=span.last)
+                .map(|m| self.prices.get(&m).copied().unwrap_or_default())
+                .collect();
+            let step = UsvStep {
+                params: p,
+                current: &s.current,
+                obstacles: &s.obstacles,
+                path: &path,
+                price: &price,
+                radius: self.options.hover_trust,
+                start_time: (n - 1) as f64 * dt,
+            };
+            path = step.solve().map_err(|e| format!("P7: {e}"))?;
+        } else {
+            path[1] = offline[1];
+        }
+        let b1 = path[1];
+        let (now, last) = self.schedule_at(n, n, span, sensed);
+        let beams = self.hover_beams(n, &q3, &b1, &now, &last)?;
+        self.prices.insert(n, beams.usv_gradient);
+        Ok(Command {
+            uav_velocity: (q - uav) / dt,
+            usv_velocity: (b1 - usv) / dt,
+            uav_target: q,
+            usv_target: b1,
+            w: beams.w,
+            v: beams.v.into_iter().collect(),
+            solve_ms: 0.0,
+            status: MpcStatus::Replanned,
+        })
+    }
+}

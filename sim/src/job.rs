@@ -1,0 +1,180 @@
+//! The main job: plan, fly, write every output of `out/<scenario>/`.
+
+use crate::cli::RunArgs;
+use crate::output::{write_atomic, write_json};
+use crate::run::{RunOptions, RunSummary, SlotRecord, simulate, slots_csv};
+use crate::world::WorldOptions;
+use planner::{Mission, VerifyReport};
+use scenarios::Definition;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// What a run produced.
+pub struct JobResult {
+    /// The plan and its stage reports.
+    pub mission: Mission,
+    /// The verifier's report on the plan.
+    pub verify: VerifyReport,
+    /// Per-slot records.
+    pub records: Vec<SlotRecord>,
+    /// The accounting.
+    pub summary: RunSummary,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Plans `def`, flies the plan and writes `plan.json`, `slots.csv`, `summary.json`, the
+/// recording and the plots into `out`.
+pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult, String> {
+    let s = &def.scenario;
+    let mission = planner::plan(s).map_err(|e| e.to_string())?;
+    let verify = planner::verify(s, &mission.plan);
+    let options = RunOptions {
+        replan: !args.no_replan,
+        world: WorldOptions {
+            substeps: args.substeps as usize,
+            ..WorldOptions::default()
+        },
+        ..RunOptions::default()
+    };
+    let (records, summary) = simulate(s, &mission.plan, &options, None);
+    let mut files = Vec::new();
+    let e = |e: crate::output::WriteError| e.to_string();
+    let path = out.join("plan.json");
+    write_json(&path, &mission.plan).map_err(e)?;
+    files.push(path);
+    let path = out.join("slots.csv");
+    write_atomic(&path, slots_csv(&records).as_bytes()).map_err(e)?;
+    files.push(path);
+    let path = out.join("summary.json");
+    let mut value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+    value["plan_verified"] = serde_json::Value::Bool(verify.ok());
+    value["plan_margins"] = serde_json::to_value(&verify.margins).map_err(|e| e.to_string())?;
+    value["stages"] = serde_json::to_value(&mission.stages).map_err(|e| e.to_string())?;
+    write_json(&path, &value).map_err(e)?;
+    files.push(path);
+    if !args.no_recording {
+        let path = out.join("recording.rrd");
+        crate::record::write_recording(&path, s, &mission.plan, &records)?;
+        files.push(path);
+    }
+    let path = out.join("trajectory.svg");
+    let tracks = crate::plots::plan_tracks(s, &mission.plan, Some(&records));
+    crate::plots::top_view(
+        &path,
+        &format!("{}: planned vs realized", s.name),
+        s,
+        &mission.plan,
+        &tracks,
+    )?;
+    files.push(path);
+    let path = out.join("energy.svg");
+    crate::plots::energy_over_time(
+        &path,
+        &format!("{}: energy and radiated power", s.name),
+        &records,
+    )?;
+    files.push(path);
+    Ok(JobResult {
+        mission,
+        verify,
+        records,
+        summary,
+        files,
+    })
+}
+
+/// The terminal table of a run.
+pub fn run_table(r: &JobResult) -> String {
+    let s = &r.summary;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "run: {}, {}, {} slots ({} hover points)",
+        s.scenario,
+        if s.closed_loop {
+            "closed loop (in-loop MPC)"
+        } else {
+            "open loop (--no-replan)"
+        },
+        s.slots,
+        r.mission.plan.hover_points.len()
+    );
+    let _ = writeln!(out, "energy (kJ)       planned   realized    diff");
+    let rows = [
+        (
+            "UAV propulsion",
+            s.planned_kj.uav_propulsion,
+            s.realized_kj.uav_propulsion,
+        ),
+        ("UAV radio", s.planned_kj.uav_radio, s.realized_kj.uav_radio),
+        ("USV", s.planned_kj.usv, s.realized_kj.usv),
+        ("total", s.planned_kj.total, s.realized_kj.total),
+    ];
+    for (name, a, b) in rows {
+        let _ = writeln!(
+            out,
+            "  {name:<15} {a:>8.2} {b:>10.2} {:>+7.2}%",
+            100.0 * (b - a) / a.max(1e-12)
+        );
+    }
+    let pm = &r.verify;
+    let worst = |name: &str| pm.margin(name).map_or(f64::NAN, |m| m.worst);
+    let _ = writeln!(
+        out,
+        "plan margins: rate {:+.3} bit/s/Hz, sensing {:+.2} dB, power {:+.2} W, obstacle {:+.2} m ({})",
+        worst("rate"),
+        worst("sensing"),
+        worst("power"),
+        worst("obstacle"),
+        if pm.ok() {
+            "all constraints hold"
+        } else {
+            "VIOLATED"
+        }
+    );
+    let met = s.targets.iter().filter(|t| t.met).count();
+    let worst_target = s
+        .targets
+        .iter()
+        .map(|t| t.snr_db - t.required_db)
+        .fold(f64::INFINITY, f64::min);
+    let _ = writeln!(
+        out,
+        "realized: rate >= Gamma_c in {}/{} slots (worst margin {:+.3}); sensing met {}/{} targets (worst {:+.2} dB); power over budget {}; speed over limit {}; collisions {}; all constraints in {}/{} slots",
+        s.slots - s.rate_outage_slots,
+        s.slots,
+        s.worst_rate_margin,
+        met,
+        s.targets.len(),
+        worst_target,
+        s.power_violations,
+        s.speed_violations,
+        s.collisions,
+        s.slots_all_ok,
+        s.slots
+    );
+    let _ = writeln!(
+        out,
+        "arrival: UAV {:.2} m, USV {:.2} m from the end point; {} replan fallbacks",
+        s.end_error_m[0], s.end_error_m[1], s.fallbacks
+    );
+    let t = &s.replan_ms;
+    let _ = writeln!(
+        out,
+        "solve times: plan {:.0} ms; replan mean {:.2} ms, p50 {:.2}, p99 {:.2}, max {:.2}; loop {:.0} ms",
+        s.plan_ms, t.mean, t.p50, t.p99, t.max, s.loop_ms
+    );
+    let names: Vec<String> = r
+        .files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .collect();
+    let dir = r
+        .files
+        .first()
+        .and_then(|f| f.parent())
+        .map_or(String::new(), |d| d.display().to_string());
+    let _ = writeln!(out, "wrote {dir}/{{{}}}", names.join(", "));
+    out
+}

@@ -1,0 +1,308 @@
+//! SVG plots (plotters, SVG backend: no system fonts or bitmap codecs needed).
+
+use crate::run::SlotRecord;
+use models::Scenario;
+use nalgebra::Vector2;
+use planner::plan::Plan;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A named path to draw in a top view.
+pub struct Track<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// Points (m).
+    pub points: Vec<Vector2<f64>>,
+    /// Colour.
+    pub color: RGBColor,
+    /// Dashed (planned) or solid.
+    pub dashed: bool,
+}
+
+fn to_err<E: std::fmt::Display>(e: E) -> String {
+    e.to_string()
+}
+
+/// Renders an SVG to a string with `draw`, then writes it atomically.
+fn write_svg(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(to_err)?;
+        draw(root.clone())?;
+        root.present().map_err(to_err)?;
+    }
+    crate::output::write_atomic(path, buf.as_bytes()).map_err(to_err)
+}
+
+/// Top view: targets, obstacles, hover points, and the given tracks.
+pub fn top_view(
+    path: &Path,
+    title: &str,
+    scenario: &Scenario,
+    plan: &Plan,
+    tracks: &[Track<'_>],
+) -> Result<(), String> {
+    let mut xs: Vec<f64> = scenario.targets.iter().map(|t| t.x).collect();
+    let mut ys: Vec<f64> = scenario.targets.iter().map(|t| t.y).collect();
+    for t in tracks {
+        xs.extend(t.points.iter().map(|p| p.x));
+        ys.extend(t.points.iter().map(|p| p.y));
+    }
+    xs.extend([scenario.start.x, scenario.end.x]);
+    ys.extend([scenario.start.y, scenario.end.y]);
+    let (x0, x1) = (
+        xs.iter().cloned().fold(f64::INFINITY, f64::min) - 20.0,
+        xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 20.0,
+    );
+    let (y0, y1) = (
+        ys.iter().cloned().fold(f64::INFINITY, f64::min) - 20.0,
+        ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 20.0,
+    );
+    let span = (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    write_svg(path, (760, 760), |root| {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(44)
+            .build_cartesian_2d(
+                cx - span / 2.0..cx + span / 2.0,
+                cy - span / 2.0..cy + span / 2.0,
+            )
+            .map_err(to_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .draw()
+            .map_err(to_err)?;
+        for o in &scenario.obstacles {
+            let ring: Vec<(f64, f64)> = (0..=48)
+                .map(|i| {
+                    let a = i as f64 / 48.0 * std::f64::consts::TAU;
+                    (
+                        o.center.x + o.radius * a.cos(),
+                        o.center.y + o.radius * a.sin(),
+                    )
+                })
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    ring,
+                    RGBColor(150, 150, 150).mix(0.5).filled(),
+                )))
+                .map_err(to_err)?;
+        }
+        for hp in &plan.hover_points {
+            for &k in &hp.targets {
+                let t = scenario.targets[k];
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(hp.position.x, hp.position.y), (t.x, t.y)],
+                        RGBColor(255, 170, 0).mix(0.5),
+                    )))
+                    .map_err(to_err)?;
+            }
+        }
+        for t in tracks {
+            let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p.x, p.y)).collect();
+            let color = t.color;
+            let series = if t.dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 6, 4, color.stroke_width(2)))
+            } else {
+                chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))
+            };
+            series
+                .map_err(to_err)?
+                .label(t.label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .draw_series(
+                scenario
+                    .targets
+                    .iter()
+                    .map(|t| Circle::new((t.x, t.y), 4, RGBColor(220, 50, 50).filled())),
+            )
+            .map_err(to_err)?
+            .label("targets")
+            .legend(|(x, y)| Circle::new((x + 9, y), 4, RGBColor(220, 50, 50).filled()));
+        chart
+            .draw_series(plan.hover_points.iter().map(|h| {
+                TriangleMarker::new(
+                    (h.position.x, h.position.y),
+                    7,
+                    RGBColor(255, 150, 0).filled(),
+                )
+            }))
+            .map_err(to_err)?
+            .label("hover points")
+            .legend(|(x, y)| TriangleMarker::new((x + 9, y), 6, RGBColor(255, 150, 0).filled()));
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(to_err)?;
+        Ok(())
+    })
+}
+
+/// Tracks of a plan (dashed) and, if given, of a run (solid).
+pub fn plan_tracks<'a>(
+    scenario: &Scenario,
+    plan: &Plan,
+    records: Option<&[SlotRecord]>,
+) -> Vec<Track<'a>> {
+    let start = scenario.start;
+    let mut tracks = vec![
+        Track {
+            label: "UAV planned",
+            points: std::iter::once(start)
+                .chain(plan.slots.iter().map(|s| Vector2::new(s.uav.x, s.uav.y)))
+                .collect(),
+            color: RGBColor(255, 140, 0),
+            dashed: true,
+        },
+        Track {
+            label: "USV planned",
+            points: std::iter::once(start)
+                .chain(plan.slots.iter().map(|s| s.usv))
+                .collect(),
+            color: RGBColor(0, 110, 230),
+            dashed: true,
+        },
+    ];
+    if let Some(rs) = records {
+        tracks.push(Track {
+            label: "UAV realized",
+            points: std::iter::once(start)
+                .chain(rs.iter().map(|r| r.realized_uav))
+                .collect(),
+            color: RGBColor(200, 90, 0),
+            dashed: false,
+        });
+        tracks.push(Track {
+            label: "USV realized",
+            points: std::iter::once(start)
+                .chain(rs.iter().map(|r| r.realized_usv))
+                .collect(),
+            color: RGBColor(0, 60, 160),
+            dashed: false,
+        });
+    }
+    tracks
+}
+
+/// Cumulative planned and realized energy, and radiated powers, over time.
+pub fn energy_over_time(path: &Path, title: &str, records: &[SlotRecord]) -> Result<(), String> {
+    let mut cp = Vec::with_capacity(records.len());
+    let mut cr = Vec::with_capacity(records.len());
+    let (mut a, mut b) = (0.0, 0.0);
+    for r in records {
+        a += r.planned.total() / 1e3;
+        b += r.realized.total() / 1e3;
+        cp.push((r.n as f64, a));
+        cr.push((r.n as f64, b));
+    }
+    let n = records.len().max(1) as f64;
+    let top = a.max(b).max(1e-3) * 1.05;
+    let pmax = records
+        .iter()
+        .map(|r| r.comm_power + r.sensing_power)
+        .fold(1.0, f64::max)
+        * 1.1;
+    write_svg(path, (900, 640), |root| {
+        let (upper, lower) = root.split_vertically(340);
+        let mut c1 = ChartBuilder::on(&upper)
+            .caption(title, ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..n, 0.0..top)
+            .map_err(to_err)?;
+        c1.configure_mesh()
+            .x_desc("slot")
+            .y_desc("cumulative energy (kJ)")
+            .draw()
+            .map_err(to_err)?;
+        c1.draw_series(DashedLineSeries::new(
+            cp,
+            6,
+            4,
+            RGBColor(120, 120, 120).stroke_width(2),
+        ))
+        .map_err(to_err)?
+        .label("planned")
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 18, y)],
+                RGBColor(120, 120, 120).stroke_width(2),
+            )
+        });
+        c1.draw_series(LineSeries::new(cr, RGBColor(220, 50, 50).stroke_width(2)))
+            .map_err(to_err)?
+            .label("realized")
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 18, y)],
+                    RGBColor(220, 50, 50).stroke_width(2),
+                )
+            });
+        c1.configure_series_labels()
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .draw()
+            .map_err(to_err)?;
+        let mut c2 = ChartBuilder::on(&lower)
+            .margin(10)
+            .x_label_area_size(30)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0.0..n, 0.0..pmax)
+            .map_err(to_err)?;
+        c2.configure_mesh()
+            .x_desc("slot")
+            .y_desc("radiated power (W)")
+            .draw()
+            .map_err(to_err)?;
+        c2.draw_series(LineSeries::new(
+            records.iter().map(|r| (r.n as f64, r.comm_power)),
+            RGBColor(0, 110, 230).stroke_width(2),
+        ))
+        .map_err(to_err)?
+        .label("communication")
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 18, y)],
+                RGBColor(0, 110, 230).stroke_width(2),
+            )
+        });
+        c2.draw_series(LineSeries::new(
+            records.iter().map(|r| (r.n as f64, r.sensing_power)),
+            RGBColor(255, 120, 0).stroke_width(2),
+        ))
+        .map_err(to_err)?
+        .label("sensing")
+        .legend(|(x, y)| {
+            PathElement::new(
+                vec![(x, y), (x + 18, y)],
+                RGBColor(255, 120, 0).stroke_width(2),
+            )
+        });
+        c2.configure_series_labels()
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(to_err)?;
+        Ok(())
+    })
+}

@@ -1,0 +1,476 @@
+//! The slot loop: measure, re-plan (or follow the offline plan), step the physics, account.
+//!
+//! Every S&C quantity and energy of a slot is evaluated with the `models` functions on the
+//! *realized* state (positions at the end of the slot, the beams actually used), the USV's energy
+//! with the *true* current: the same functions the verifier applies to the plan, so planned and
+//! realized numbers are comparable term by term.
+
+use crate::world::{World, WorldOptions};
+use models::array::power;
+use models::channel::{at_altitude, comm_channel};
+use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
+use models::uav_power::uav_propulsion_power;
+use models::usv_energy::usv_slot_energy;
+use models::{CVector, CurrentField, Scenario};
+use nalgebra::Vector2;
+use num_complex::Complex64;
+use planner::mpc::{Mpc, MpcOptions, MpcStatus};
+use planner::plan::{EnergyKj, EnergySplit, Mode, Plan};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Distance (m) between the predicted and commanded end-of-slot positions above which the
+/// beams are re-designed for the prediction.
+pub const PREDICTION_TOLERANCE: f64 = 0.05;
+
+/// Options of a simulation.
+#[derive(Debug, Clone, Copy)]
+pub struct RunOptions {
+    /// Re-plan every slot (closed loop); `false` runs the offline plan open loop.
+    pub replan: bool,
+    /// Physics.
+    pub world: WorldOptions,
+    /// Replanner.
+    pub mpc: MpcOptions,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            replan: true,
+            world: WorldOptions::default(),
+            mpc: MpcOptions::default(),
+        }
+    }
+}
+
+/// One slot, planned and realized.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SlotRecord {
+    /// Slot index.
+    pub n: usize,
+    /// Flying or hovering.
+    pub mode: Mode,
+    /// Stage index.
+    pub stage: usize,
+    /// Planned UAV position.
+    pub planned_uav: Vector2<f64>,
+    /// Realized UAV position.
+    pub realized_uav: Vector2<f64>,
+    /// Planned USV position.
+    pub planned_usv: Vector2<f64>,
+    /// Realized USV position.
+    pub realized_usv: Vector2<f64>,
+    /// Where the replanner (or the plan) wanted the UAV at the end of the slot.
+    pub commanded_uav: Vector2<f64>,
+    /// Where it wanted the USV.
+    pub commanded_usv: Vector2<f64>,
+    /// Realized UAV speed (m/s).
+    pub uav_speed: f64,
+    /// Realized USV speed (m/s).
+    pub usv_speed: f64,
+    /// Planned energy of the slot (J).
+    pub planned: EnergySplit,
+    /// Realized energy of the slot (J), USV with the true current.
+    pub realized: EnergySplit,
+    /// Communication power used (W).
+    pub comm_power: f64,
+    /// Sensing power used (W).
+    pub sensing_power: f64,
+    /// Realized rate (bit/s/Hz).
+    pub rate: f64,
+    /// Realized sensing SINR of the targets sensed in the slot.
+    pub sensing: Vec<(usize, f64)>,
+    /// Rate at least Γ_c.
+    pub rate_ok: bool,
+    /// Radiated power within p_max.
+    pub power_ok: bool,
+    /// Both speeds within their limits.
+    pub speed_ok: bool,
+    /// Least obstacle clearance of the USV (m).
+    pub clearance: f64,
+    /// Hull contact with an obstacle during the slot.
+    pub contact: bool,
+    /// USV thrust saturated during the slot.
+    pub saturated: bool,
+    /// `replanned`, `open-loop` or `fallback: <reason>`.
+    pub replan: String,
+    /// Replan wall time (ms); not written to `slots.csv`, which stays deterministic.
+    #[serde(skip)]
+    pub solve_ms: f64,
+}
+
+/// Statistics of the replan times (ms).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Timing {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// 99th percentile.
+    pub p99: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+impl Timing {
+    /// Statistics of a sample.
+    pub fn of(mut xs: Vec<f64>) -> Timing {
+        if xs.is_empty() {
+            return Timing::default();
+        }
+        xs.sort_by(f64::total_cmp);
+        let q = |f: f64| xs[((xs.len() - 1) as f64 * f).round() as usize];
+        Timing {
+            mean: xs.iter().sum::<f64>() / xs.len() as f64,
+            p50: q(0.5),
+            p95: q(0.95),
+            p99: q(0.99),
+            max: xs[xs.len() - 1],
+        }
+    }
+}
+
+/// One target's sensing outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetOutcome {
+    /// Target index.
+    pub index: usize,
+    /// Realized cumulative SNR (dB).
+    pub snr_db: f64,
+    /// Planned cumulative SNR (dB).
+    pub planned_snr_db: f64,
+    /// Requirement Γ_s^total (dB).
+    pub required_db: f64,
+    /// Whether the requirement was met.
+    pub met: bool,
+}
+
+/// The accounting of a run (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Closed loop (MPC) or open loop.
+    pub closed_loop: bool,
+    /// Mission slots.
+    pub slots: usize,
+    /// Planned total energy (kJ).
+    pub planned_total_kj: f64,
+    /// Realized total energy (kJ).
+    pub realized_total_kj: f64,
+    /// Realized minus planned, relative (%).
+    pub energy_overrun_pct: f64,
+    /// Planned split (kJ).
+    pub planned_kj: EnergyKj,
+    /// Realized split (kJ).
+    pub realized_kj: EnergyKj,
+    /// Slots whose realized rate fell below Γ_c.
+    pub rate_outage_slots: usize,
+    /// Worst realized rate margin (bit/s/Hz).
+    pub worst_rate_margin: f64,
+    /// Slots over the power budget.
+    pub power_violations: usize,
+    /// Slots over a speed limit.
+    pub speed_violations: usize,
+    /// Slots with the USV inside a safety circle.
+    pub obstacle_violations: usize,
+    /// Slots with a hull contact.
+    pub collisions: usize,
+    /// Slots where the USV drive saturated.
+    pub saturated_slots: usize,
+    /// Slots where every constraint held.
+    pub slots_all_ok: usize,
+    /// Targets short of Γ_s^total.
+    pub targets_short: usize,
+    /// Every target's outcome.
+    pub targets: Vec<TargetOutcome>,
+    /// Slots that fell back to the offline plan.
+    pub fallbacks: usize,
+    /// Final UAV and USV distance to the end point (m).
+    pub end_error_m: [f64; 2],
+    /// Replan times (ms).
+    pub replan_ms: Timing,
+    /// Planning time (ms).
+    pub plan_ms: f64,
+    /// Wall time of the loop (ms).
+    pub loop_ms: f64,
+    /// The true current differs from the model.
+    pub truth: models::Truth,
+}
+
+/// Effective fading of a link in a slot (1 when planning). Robustness runs draw it.
+pub type Fading = dyn Fn(usize) -> Complex64;
+
+/// Flies `plan` through the physics world with the scenario's true current.
+pub fn simulate(
+    scenario: &Scenario,
+    plan: &Plan,
+    options: &RunOptions,
+    fading: Option<&Fading>,
+) -> (Vec<SlotRecord>, RunSummary) {
+    let t_loop = Instant::now();
+    let p = &scenario.params;
+    let truth = scenario.true_current();
+    let mut world = World::new(scenario, options.world);
+    let mut mpc = Mpc::new(scenario, plan, options.mpc);
+    let mut sensed = vec![0.0; scenario.targets.len()];
+    let mut records = Vec::with_capacity(plan.slots.len());
+    let mut prev = world.state();
+    let one = Complex64::new(1.0, 0.0);
+    for slot in &plan.slots {
+        let n = slot.n;
+        let cmd = if options.replan {
+            let mut c = mpc.step(n, prev.uav, prev.usv, &sensed);
+            // Beams for where the vehicles will actually be: predict the slot with the model
+            // current and re-design if the prediction misses the command's targets.
+            let t = std::time::Instant::now();
+            let pred = world.predict(&scenario.current, c.uav_velocity, c.usv_velocity);
+            if (pred.uav - c.uav_target).norm() > PREDICTION_TOLERANCE
+                || (pred.usv - c.usv_target).norm() > PREDICTION_TOLERANCE
+            {
+                mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed);
+            }
+            c.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+            c
+        } else {
+            mpc.offline(n, prev.uav, prev.usv, false)
+        };
+        let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
+        let now = world.state();
+        let q3 = at_altitude(p, &now.uav);
+        let iota = fading.map_or(one, |f| f(n));
+        let h = comm_channel(p, &q3, &now.usv, iota);
+        let beams: Vec<&CVector> = cmd.v.values().collect();
+        let snr = match slot.mode {
+            Mode::Flying => flying_snr(p, &h, &cmd.w),
+            Mode::Hovering => hovering_comm_sinr(p, &h, &cmd.w, &beams),
+        };
+        let r = rate(snr);
+        let mut sensing = Vec::new();
+        for (&k, v) in &cmd.v {
+            let others: Vec<&CVector> = cmd
+                .v
+                .iter()
+                .filter(|(j, _)| **j != k)
+                .map(|(_, b)| b)
+                .collect();
+            let g = sensing_sinr_mrc(p, &q3, &scenario.targets[k], v, &others);
+            sensed[k] += g;
+            sensing.push((k, g));
+        }
+        let comm_power = power(&cmd.w);
+        let sensing_power: f64 = beams.iter().map(|b| power(b)).sum();
+        let uav_speed = (now.uav - prev.uav).norm() / p.slot;
+        let usv_speed = (now.usv - prev.usv).norm() / p.slot;
+        let realized = EnergySplit {
+            uav_propulsion: p.slot * uav_propulsion_power(p, uav_speed),
+            uav_radio: p.slot * (comm_power + sensing_power),
+            usv: usv_slot_energy(p, &truth, &prev.usv, &now.usv, (n - 1) as f64 * p.slot),
+        };
+        let clearance = scenario
+            .obstacles
+            .iter()
+            .map(|o| o.clearance(&now.usv))
+            .fold(f64::INFINITY, f64::min);
+        let tol = 1e-4;
+        records.push(SlotRecord {
+            n,
+            mode: slot.mode,
+            stage: slot.stage,
+            planned_uav: Vector2::new(slot.uav.x, slot.uav.y),
+            realized_uav: now.uav,
+            planned_usv: slot.usv,
+            realized_usv: now.usv,
+            commanded_uav: cmd.uav_target,
+            commanded_usv: cmd.usv_target,
+            uav_speed,
+            usv_speed,
+            planned: slot.energy_j,
+            realized,
+            comm_power,
+            sensing_power,
+            rate: r,
+            sensing,
+            rate_ok: r >= p.gamma_c * (1.0 - 1e-6),
+            power_ok: comm_power + sensing_power <= p.p_max * (1.0 + 1e-6),
+            speed_ok: uav_speed <= p.v_uav_max * (1.0 + tol)
+                && usv_speed <= p.v_usv_max * (1.0 + tol),
+            clearance,
+            contact: physics.contact,
+            saturated: physics.usv_saturated,
+            replan: match &cmd.status {
+                MpcStatus::Replanned => "replanned".into(),
+                MpcStatus::OpenLoop => "open-loop".into(),
+                MpcStatus::Fallback(why) => format!("fallback: {why}"),
+            },
+            solve_ms: cmd.solve_ms,
+        });
+        prev = now;
+    }
+    let summary = summarize(
+        scenario,
+        plan,
+        &records,
+        &sensed,
+        options.replan,
+        &truth,
+        t_loop,
+    );
+    (records, summary)
+}
+
+fn summarize(
+    scenario: &Scenario,
+    plan: &Plan,
+    records: &[SlotRecord],
+    sensed: &[f64],
+    closed_loop: bool,
+    truth: &dyn CurrentField,
+    t_loop: Instant,
+) -> RunSummary {
+    let _ = truth;
+    let p = &scenario.params;
+    let sum = |f: &dyn Fn(&SlotRecord) -> EnergySplit| {
+        records
+            .iter()
+            .map(f)
+            .fold(EnergySplit::default(), |a, e| EnergySplit {
+                uav_propulsion: a.uav_propulsion + e.uav_propulsion,
+                uav_radio: a.uav_radio + e.uav_radio,
+                usv: a.usv + e.usv,
+            })
+    };
+    let planned: EnergyKj = sum(&|r| r.planned).into();
+    let realized: EnergyKj = sum(&|r| r.realized).into();
+    // Planned cumulative SNR, from the plan's beams at the planned positions.
+    let mut planned_snr = vec![0.0; scenario.targets.len()];
+    for s in &plan.slots {
+        for (&k, v) in &s.v {
+            let others: Vec<&CVector> =
+                s.v.iter()
+                    .filter(|(j, _)| **j != k)
+                    .map(|(_, b)| &b.0)
+                    .collect();
+            planned_snr[k] += sensing_sinr_mrc(p, &s.uav, &scenario.targets[k], &v.0, &others);
+        }
+    }
+    let db = |x: f64| if x > 0.0 { 10.0 * x.log10() } else { -300.0 };
+    let required = p.gamma_s_total();
+    let targets: Vec<TargetOutcome> = (0..scenario.targets.len())
+        .map(|k| TargetOutcome {
+            index: k,
+            snr_db: db(sensed[k]),
+            planned_snr_db: db(planned_snr[k]),
+            required_db: p.gamma_s_total_db,
+            met: sensed[k] >= required * (1.0 - 1e-6),
+        })
+        .collect();
+    let last = records.last();
+    let count = |f: &dyn Fn(&SlotRecord) -> bool| records.iter().filter(|r| f(r)).count();
+    RunSummary {
+        scenario: scenario.name.clone(),
+        closed_loop,
+        slots: records.len(),
+        planned_total_kj: planned.total,
+        realized_total_kj: realized.total,
+        energy_overrun_pct: 100.0 * (realized.total - planned.total) / planned.total,
+        planned_kj: planned,
+        realized_kj: realized,
+        rate_outage_slots: count(&|r| !r.rate_ok),
+        worst_rate_margin: records
+            .iter()
+            .map(|r| r.rate - p.gamma_c)
+            .fold(f64::INFINITY, f64::min),
+        power_violations: count(&|r| !r.power_ok),
+        speed_violations: count(&|r| !r.speed_ok),
+        obstacle_violations: count(&|r| r.clearance < -1e-6),
+        collisions: count(&|r| r.contact),
+        saturated_slots: count(&|r| r.saturated),
+        slots_all_ok: count(&|r| {
+            r.rate_ok && r.power_ok && r.speed_ok && r.clearance >= -1e-6 && !r.contact
+        }),
+        targets_short: targets.iter().filter(|t| !t.met).count(),
+        targets,
+        fallbacks: count(&|r| r.replan.starts_with("fallback")),
+        end_error_m: last.map_or([0.0; 2], |r| {
+            [
+                (r.realized_uav - scenario.end).norm(),
+                (r.realized_usv - scenario.end).norm(),
+            ]
+        }),
+        replan_ms: Timing::of(
+            records
+                .iter()
+                .filter(|r| r.replan == "replanned")
+                .map(|r| r.solve_ms)
+                .collect(),
+        ),
+        plan_ms: plan.solve_ms.total,
+        loop_ms: t_loop.elapsed().as_secs_f64() * 1e3,
+        truth: scenario.truth.clone(),
+    }
+}
+
+/// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
+pub fn slots_csv(records: &[SlotRecord]) -> String {
+    let mut out = String::from(
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan\n",
+    );
+    let (mut cp, mut cr) = (0.0, 0.0);
+    for r in records {
+        cp += r.planned.total() / 1e3;
+        cr += r.realized.total() / 1e3;
+        let sensing: Vec<String> = r
+            .sensing
+            .iter()
+            .map(|(k, g)| format!("{k}:{g:.6}"))
+            .collect();
+        let mode = match r.mode {
+            Mode::Flying => "flying",
+            Mode::Hovering => "hovering",
+        };
+        out.push_str(&format!(
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\"\n",
+            r.n,
+            mode,
+            r.stage,
+            r.planned_uav.x,
+            r.planned_uav.y,
+            r.realized_uav.x,
+            r.realized_uav.y,
+            r.planned_usv.x,
+            r.planned_usv.y,
+            r.realized_usv.x,
+            r.realized_usv.y,
+            r.commanded_uav.x,
+            r.commanded_uav.y,
+            r.commanded_usv.x,
+            r.commanded_usv.y,
+            r.uav_speed,
+            r.usv_speed,
+            r.planned.uav_propulsion,
+            r.realized.uav_propulsion,
+            r.planned.uav_radio,
+            r.realized.uav_radio,
+            r.planned.usv,
+            r.realized.usv,
+            cp,
+            cr,
+            r.comm_power,
+            r.sensing_power,
+            r.rate,
+            r.rate_ok,
+            r.power_ok,
+            r.speed_ok,
+            if r.clearance.is_finite() { r.clearance } else { -1.0 },
+            r.contact,
+            r.saturated,
+            sensing.join(";"),
+            r.replan.replace('"', "'"),
+        ));
+    }
+    out
+}
