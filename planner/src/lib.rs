@@ -3,6 +3,7 @@
 //!
 //! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
 
+pub mod baseline;
 pub mod conic;
 pub mod hover;
 pub mod mission;
@@ -12,6 +13,7 @@ pub mod sca;
 pub mod stage;
 pub mod verify;
 
+pub use baseline::plan_method;
 pub use hover::{HoverPlan, plan_hover};
 pub use mission::{Mission, PlanError, plan};
 pub use plan::{Method, Plan};

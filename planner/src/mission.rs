@@ -187,6 +187,7 @@ pub fn plan_stages(
             start_time: slots.len() as f64 * p.slot,
             max_iterations: crate::stage::flying::MAX_ITERATIONS,
             terminal_speed: None,
+            fixed_uav: method == Method::LeaderFollower,
         };
         let sol = stage
             .solve(None)

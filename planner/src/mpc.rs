@@ -274,6 +274,7 @@ impl<'a> Mpc<'a> {
                 start_time: (n - 1) as f64 * dt,
                 max_iterations: MPC_ITERATIONS,
                 terminal_speed: Some(self.options.arrival_speed),
+                fixed_uav: false,
             };
             // The arrival cap may not fit a vehicle that is behind; then solve without it.
             match stage.solve(Some(init.clone())) {

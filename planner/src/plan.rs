@@ -10,10 +10,11 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::collections::BTreeMap;
 
 /// Planning method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's method.
+    #[default]
     Proposed,
     /// Hover directly above every target (Khalili et al. 2024, as the paper sets it up).
     SequentialAccess,
@@ -197,6 +198,24 @@ pub struct Plan {
     pub hover_estimate_kj: f64,
     /// Solve times.
     pub solve_ms: SolveMs,
+}
+
+impl Method {
+    /// Every method, in the order of the paper's comparison.
+    pub const ALL: [Method; 3] = [
+        Method::Proposed,
+        Method::SequentialAccess,
+        Method::LeaderFollower,
+    ];
+
+    /// The name used on the command line and in `plan.json`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Proposed => "proposed",
+            Method::SequentialAccess => "sequential-access",
+            Method::LeaderFollower => "leader-follower",
+        }
+    }
 }
 
 impl Plan {

@@ -24,12 +24,16 @@ pub const HELD_KARP_MAX: usize = 16;
 pub struct OrderOptions {
     /// `d_wat`, the resolution at which the current is sampled along a leg (m).
     pub water_resolution: f64,
+    /// Weight of the USV term of eq. (cost): 1 for the paper's Bi-TSPN, 0 for a TSPN that
+    /// minimizes the UAV's energy alone (the leader-follower baseline).
+    pub usv_weight: f64,
 }
 
 impl Default for OrderOptions {
     fn default() -> Self {
         Self {
             water_resolution: 10.0,
+            usv_weight: 1.0,
         }
     }
 }
@@ -125,14 +129,15 @@ pub fn cost_matrix(
             if i != j {
                 let d = (nodes[j] - nodes[i]).norm();
                 cost[i][j] = d * uav_per_metre
-                    + usv_leg_energy(
-                        params,
-                        current,
-                        &nodes[i],
-                        &nodes[j],
-                        v_usv,
-                        options.water_resolution,
-                    );
+                    + options.usv_weight
+                        * usv_leg_energy(
+                            params,
+                            current,
+                            &nodes[i],
+                            &nodes[j],
+                            v_usv,
+                            options.water_resolution,
+                        );
             }
         }
     }

@@ -97,6 +97,8 @@ pub struct HoverOptions {
     pub cluster: ClusterOptions,
     /// Cost-matrix options.
     pub order: OrderOptions,
+    /// Which method's hover points: the paper's, or a baseline's (see [`crate::baseline`]).
+    pub method: crate::plan::Method,
 }
 
 /// Rounds a duration up to whole slots (at least one), forgiving the solver's last digits
@@ -116,9 +118,21 @@ pub fn plan_hover_with(
     current: &dyn CurrentField,
     options: &HoverOptions,
 ) -> Result<HoverPlan, RefineError> {
+    use crate::plan::Method;
     let p = &scenario.params;
     let t0 = Instant::now();
-    let clustering = cluster(p, &scenario.targets, &options.cluster);
+    let clustering = match options.method {
+        // One hover point straight above every target (sensing distance H).
+        Method::SequentialAccess => crate::baseline::sequential_access::one_per_target(scenario),
+        Method::Proposed | Method::LeaderFollower => {
+            cluster(p, &scenario.targets, &options.cluster)
+        }
+    };
+    let mut order_options = options.order;
+    if options.method == Method::LeaderFollower {
+        // The UAV's TSPN alone: no USV term, no current.
+        order_options.usv_weight = 0.0;
+    }
     let t1 = Instant::now();
     let centroids: Vec<Vector2<f64>> = clustering.clusters.iter().map(|c| c.centroid).collect();
     let ord = order(
@@ -127,7 +141,7 @@ pub fn plan_hover_with(
         &scenario.start,
         &centroids,
         &scenario.end,
-        &options.order,
+        &order_options,
     );
     let t2 = Instant::now();
     let visiting: Vec<_> = ord.sequence[1..ord.sequence.len() - 1]
@@ -174,7 +188,12 @@ pub fn plan_hover_with(
             .copied()
             .unwrap_or(scenario.end);
         let reach = super::cluster::reach(p, c.targets.len()).unwrap_or(0.0);
-        let start = separations_for(reach).into_iter().find_map(|sep| {
+        let candidates = if options.method == Method::Proposed {
+            separations_for(reach)
+        } else {
+            Vec::new()
+        };
+        let start = candidates.into_iter().find_map(|sep| {
             separated_start(&targets, &c.centroid, sep, reach, &prev, &next).map(|q| (sep, q))
         });
         match start {
@@ -200,6 +219,8 @@ pub fn plan_hover_with(
         standoff: vec![0.0; visiting.len()],
         separation: separation.clone(),
         start_hover: start_hover.clone(),
+        // The baselines' UAV paths are given: above the targets, or at the centroids.
+        fixed_hover: options.method != Method::Proposed,
     };
     let times: Vec<f64> = (0..visiting.len())
         .map(|e| input.required_hover_time(e, &start_hover[e]))

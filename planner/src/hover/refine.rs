@@ -108,6 +108,9 @@ pub struct RefineInput<'a> {
     pub separation: Vec<Option<f64>>,
     /// Starting hover positions (the centroids, or points that satisfy the separation).
     pub start_hover: Vec<Vector2<f64>>,
+    /// Keep the hover positions at `start_hover` (baselines whose UAV path is given): P3 then
+    /// only allocates time and places the USV's stage end points.
+    pub fixed_hover: bool,
 }
 
 /// Range of the least horizontal target distance (m) of a hover point whose USV waits under the
@@ -449,6 +452,10 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
     // Hover points: time, reach, sensing time, communication at both ends, obstacles.
     for e in 0..e_count {
         pr.nonneg(v(th[e]) - p.slot);
+        if input.fixed_hover {
+            pr.zero(v(q[e][0]) - input.start_hover[e].x);
+            pr.zero(v(q[e][1]) - input.start_hover[e].y);
+        }
         pr.minimize(&(v(th[e]) * ((p.hover_power() + input.hover_radio(e)) * scale)));
         let ce = input.sensing_constant(e);
         let r = pr.var("sqrt_t_h");

@@ -62,6 +62,9 @@ pub struct FlyingStage<'a> {
     /// Speed cap of the last slot (m/s), so that a vehicle with finite acceleration can stop at
     /// the hover point; `None` (the paper's model) leaves only `v_uav_max`.
     pub terminal_speed: Option<f64>,
+    /// Keep the UAV on its initial path (the leader-follower baseline: the UAV's trajectory is
+    /// planned first, the USV follows it).
+    pub fixed_uav: bool,
 }
 
 /// Trajectories of a flying stage: `slots + 1` points each (index 0 = stage start).
@@ -127,7 +130,9 @@ impl FlyingStage<'_> {
                         };
                         let shift = o.center + dir * (o.radius + 1.0) - b;
                         b += shift;
-                        q += shift;
+                        if !self.fixed_uav {
+                            q += shift;
+                        }
                     }
                 }
             }
@@ -155,6 +160,10 @@ impl FlyingStage<'_> {
             } else {
                 let qq: [Var; 2] = pr.vars("q", 2).try_into().unwrap();
                 let bb: [Var; 2] = pr.vars("b", 2).try_into().unwrap();
+                if self.fixed_uav {
+                    pr.zero(v(qq[0]) - x.uav[i].x);
+                    pr.zero(v(qq[1]) - x.uav[i].y);
+                }
                 q.push([v(qq[0]), v(qq[1])]);
                 b.push([v(bb[0]), v(bb[1])]);
                 qv.push(qq);
@@ -300,6 +309,7 @@ mod tests {
             start_time: 0.0,
             max_iterations: MAX_ITERATIONS,
             terminal_speed: None,
+            fixed_uav: false,
         }
     }
 

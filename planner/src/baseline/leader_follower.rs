@@ -1,0 +1,10 @@
+//! The leader-follower baseline (the paper's Section VI): the UAV's path is planned first, on
+//! its own, as a TSPN (Zeng et al. 2018): the same clusters, visited in the order that minimizes
+//! the UAV's energy alone (eq. (cost) without its USV term, so ignoring the USV and the current),
+//! hovering at the cluster centroids. Then the USV follows: P3 allocates the stage times and the
+//! USV's stage end points with the UAV's hover points fixed, and every flying stage is P4 with the
+//! UAV's trajectory fixed (straight legs at constant speed) and only the USV and the
+//! communication power free; hovers are the same P5. Same beamforming, same verifier.
+//!
+//! The switches live where they act: `OrderOptions::usv_weight`, `RefineInput::fixed_hover` and
+//! `FlyingStage::fixed_uav`; [`crate::baseline::plan_method`] sets them.
