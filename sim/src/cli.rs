@@ -25,6 +25,9 @@ pub enum Command {
     Run(RunArgs),
     /// Plan a scenario, verify the plan and write `plan.json`.
     Plan(PlanArgs),
+    /// Plan with all three methods (proposed, sequential access, leader-follower), verify each,
+    /// and write `compare.json` and `compare.svg`.
+    Compare(ScenarioArgs),
     /// List the built-in scenarios.
     List,
 }
@@ -69,6 +72,30 @@ pub struct PlanArgs {
     /// How far to plan: `hover` stops after hover-point selection (Section III).
     #[arg(long, value_enum, default_value_t = Stage::Full)]
     pub stage: Stage,
+    /// Planning method.
+    #[arg(long, value_enum, default_value_t = MethodArg::Proposed)]
+    pub method: MethodArg,
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// The paper's method.
+    Proposed,
+    /// Hover directly above every target.
+    SequentialAccess,
+    /// UAV path first (TSPN), then the USV follows.
+    LeaderFollower,
+}
+
+impl From<MethodArg> for planner::Method {
+    fn from(m: MethodArg) -> Self {
+        match m {
+            MethodArg::Proposed => planner::Method::Proposed,
+            MethodArg::SequentialAccess => planner::Method::SequentialAccess,
+            MethodArg::LeaderFollower => planner::Method::LeaderFollower,
+        }
+    }
 }
 
 /// How far `plan` goes.

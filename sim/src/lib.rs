@@ -2,6 +2,7 @@
 //! in-loop replanner and the recordings arrive with the planner (see the README's status).
 
 pub mod cli;
+pub mod compare;
 pub mod job;
 pub mod output;
 pub mod plots;

@@ -13,6 +13,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Some(Command::List) => list(),
+        Some(Command::Compare(args)) => compare(&args),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Plan(args)) => plan(&args),
         None => run(&cli.run),
@@ -58,6 +59,34 @@ fn run(args: &RunArgs) -> ExitCode {
     }
 }
 
+fn compare(args: &sim::cli::ScenarioArgs) -> ExitCode {
+    let def = match sim::load_scenario(args) {
+        Ok(d) => d,
+        Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
+    };
+    let out = sim::out_dir(args, &def);
+    let results = match sim::compare::compare(&def) {
+        Ok(r) => r,
+        Err(e) => return fail(EXIT_FAILED, &e),
+    };
+    print!(
+        "{}",
+        sim::compare::table(&results, def.scenario.params.slot)
+    );
+    if let Err(e) = sim::compare::write(&def, &results, &out) {
+        return fail(EXIT_FAILED, &e);
+    }
+    println!("wrote {}/{{compare.json, compare.svg}}", out.display());
+    if results.iter().all(|(_, _, r)| r.ok()) {
+        ExitCode::SUCCESS
+    } else {
+        fail(
+            EXIT_FAILED,
+            "a method's plan violates a constraint (see compare.json)",
+        )
+    }
+}
+
 fn plan(args: &PlanArgs) -> ExitCode {
     let def = match sim::load_scenario(&args.scenario) {
         Ok(d) => d,
@@ -74,7 +103,7 @@ fn plan(args: &PlanArgs) -> ExitCode {
                 Err(e) => return fail(EXIT_FAILED, &e.to_string()),
             };
             print!("{}", sim::report::hover_table(&hover, s.params.slot));
-            let plan = planner::Plan::from_hover(s, planner::Method::Proposed, &hover);
+            let plan = planner::Plan::from_hover(s, args.method.into(), &hover);
             if let Err(e) = sim::output::write_json(&out, &plan) {
                 return fail(EXIT_FAILED, &e.to_string());
             }
@@ -82,7 +111,7 @@ fn plan(args: &PlanArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Stage::Full => {
-            let mission = match planner::plan(s) {
+            let mission = match planner::plan_method(s, args.method.into()) {
                 Ok(m) => m,
                 Err(e) => return fail(EXIT_FAILED, &e.to_string()),
             };

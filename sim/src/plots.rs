@@ -157,6 +157,101 @@ pub fn top_view(
     })
 }
 
+/// Several top views side by side (one per plan), sharing the scene's extent.
+pub fn top_view_panels(
+    path: &Path,
+    scenario: &Scenario,
+    panels: &[(String, &Plan, Vec<Track<'_>>)],
+) -> Result<(), String> {
+    let n = panels.len().max(1) as u32;
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    let mut grow = |p: &Vector2<f64>| {
+        x0 = x0.min(p.x);
+        x1 = x1.max(p.x);
+        y0 = y0.min(p.y);
+        y1 = y1.max(p.y);
+    };
+    for t in &scenario.targets {
+        grow(t);
+    }
+    for (_, _, tracks) in panels {
+        for t in tracks {
+            t.points.iter().for_each(&mut grow);
+        }
+    }
+    grow(&scenario.start);
+    grow(&scenario.end);
+    let span = (x1 - x0).max(y1 - y0) + 40.0;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    write_svg(path, (520 * n, 540), |root| {
+        let areas = root.split_evenly((1, n as usize));
+        for (area, (title, plan, tracks)) in areas.iter().zip(panels) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(title, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(30)
+                .y_label_area_size(40)
+                .build_cartesian_2d(
+                    cx - span / 2.0..cx + span / 2.0,
+                    cy - span / 2.0..cy + span / 2.0,
+                )
+                .map_err(to_err)?;
+            chart
+                .configure_mesh()
+                .x_desc("x (m)")
+                .y_desc("y (m)")
+                .draw()
+                .map_err(to_err)?;
+            for o in &scenario.obstacles {
+                let ring: Vec<(f64, f64)> = (0..=48)
+                    .map(|i| {
+                        let a = i as f64 / 48.0 * std::f64::consts::TAU;
+                        (
+                            o.center.x + o.radius * a.cos(),
+                            o.center.y + o.radius * a.sin(),
+                        )
+                    })
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        ring,
+                        RGBColor(150, 150, 150).mix(0.5).filled(),
+                    )))
+                    .map_err(to_err)?;
+            }
+            for t in tracks {
+                let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p.x, p.y)).collect();
+                chart
+                    .draw_series(LineSeries::new(pts, t.color.stroke_width(2)))
+                    .map_err(to_err)?;
+            }
+            chart
+                .draw_series(
+                    scenario
+                        .targets
+                        .iter()
+                        .map(|t| Circle::new((t.x, t.y), 4, RGBColor(220, 50, 50).filled())),
+                )
+                .map_err(to_err)?;
+            chart
+                .draw_series(plan.hover_points.iter().map(|h| {
+                    TriangleMarker::new(
+                        (h.position.x, h.position.y),
+                        7,
+                        RGBColor(255, 150, 0).filled(),
+                    )
+                }))
+                .map_err(to_err)?;
+        }
+        Ok(())
+    })
+}
+
 /// Tracks of a plan (dashed) and, if given, of a run (solid).
 pub fn plan_tracks<'a>(
     scenario: &Scenario,

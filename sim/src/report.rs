@@ -77,8 +77,8 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
     let p = &m.plan;
     let _ = writeln!(
         out,
-        "plan: {:?}, {} slots, {} hover points",
-        p.method,
+        "plan: {}, {} slots, {} hover points",
+        p.method.name(),
         r.slots,
         p.hover_points.len()
     );

@@ -65,3 +65,40 @@ fn missing_scenario_argument_is_bad_input() {
     let out = sim(&["plan"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn compare_plans_all_three_methods_and_writes_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sim(&[
+        "compare",
+        "--scenario",
+        "paper-default",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for m in ["proposed", "sequential-access", "leader-follower"] {
+        assert!(
+            text.lines()
+                .any(|l| l.starts_with(m) && l.trim_end().ends_with("yes")),
+            "{m} verified: {text}"
+        );
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("compare.json")).unwrap())
+            .unwrap();
+    assert_eq!(v["methods"].as_array().unwrap().len(), 3);
+    assert!(
+        v["methods"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|m| m["verified"] == true)
+    );
+    assert!(dir.path().join("compare.svg").is_file());
+}

@@ -105,6 +105,13 @@ struct Evaluated {
     objective: f64,
 }
 
+/// A starting USV path with its schedule and evaluation.
+type Start = (
+    Vec<Vector2<f64>>,
+    Vec<Vec<super::beams::ScheduledTarget>>,
+    Evaluated,
+);
+
 struct Alternated {
     path: Vec<Vector2<f64>>,
     eval: Evaluated,
@@ -238,9 +245,31 @@ impl HoverStage<'_> {
 
     /// Solves P5 from the polar USV path (or `initial`, `slots + 1` points).
     pub fn solve(&self, initial: Option<Vec<Vector2<f64>>>) -> Result<HoverSolution, HoverError> {
-        let path = initial.unwrap_or_else(|| self.initial_path());
-        let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
-        let first = self.evaluate(&path, &plan)?;
+        // Start from the better of the polar arc and the straight line (a USV that crosses the
+        // hover point on its way is better off sailing straight).
+        let (path, plan, first) = match initial {
+            Some(path) => {
+                let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+                let first = self.evaluate(&path, &plan)?;
+                (path, plan, first)
+            }
+            None => {
+                let arc = self.initial_path();
+                let n = self.slots;
+                let line: Vec<Vector2<f64>> = (0..=n)
+                    .map(|i| self.usv_from + (self.usv_to - self.usv_from) * (i as f64 / n as f64))
+                    .collect();
+                let mut best: Option<Start> = None;
+                for path in [arc, line] {
+                    let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+                    let eval = self.evaluate(&path, &plan)?;
+                    if best.as_ref().is_none_or(|b| eval.objective < b.2.objective) {
+                        best = Some((path, plan, eval));
+                    }
+                }
+                best.expect("two candidates")
+            }
+        };
         let feasibility_phase = first.beams.iter().any(|b| b.excess > 1e-9);
         let mut run = self.alternate(path, &plan)?;
         let mut rescheduled = false;
