@@ -331,12 +331,41 @@ impl Problem {
                 }
             }
         }
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(200)
+        match self.attempt(&p, &a, &b, &cones, false) {
+            // A numerical stall (not infeasibility) is retried once with more conservative
+            // interior-point settings; a second failure is the error.
+            Err(SolveError::Status {
+                status:
+                    SolverStatus::InsufficientProgress
+                    | SolverStatus::NumericalError
+                    | SolverStatus::MaxIterations,
+                ..
+            }) => self.attempt(&p, &a, &b, &cones, true),
+            other => other,
+        }
+    }
+
+    fn attempt(
+        &self,
+        p: &CscMatrix<f64>,
+        a: &CscMatrix<f64>,
+        b: &[f64],
+        cones: &[SupportedConeT<f64>],
+        conservative: bool,
+    ) -> Result<Solution, SolveError> {
+        let mut builder = DefaultSettingsBuilder::default();
+        builder.verbose(false).max_iter(200);
+        if conservative {
+            builder
+                .max_iter(500)
+                .max_step_fraction(0.9)
+                .static_regularization_constant(1e-7)
+                .iterative_refinement_reltol(1e-14);
+        }
+        let settings = builder
             .build()
             .map_err(|e| SolveError::Setup(e.to_string()))?;
-        let mut solver = DefaultSolver::new(&p, &self.q, &a, &b, &cones, settings)
+        let mut solver = DefaultSolver::new(p, &self.q, a, b, cones, settings)
             .map_err(|e| SolveError::Setup(format!("{e:?}")))?;
         solver.solve();
         let sol = &solver.solution;

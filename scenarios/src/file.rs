@@ -42,6 +42,8 @@ pub struct Definition {
     pub layout: TargetLayout,
     /// Where it came from (`builtin:<name>` or a path).
     pub source: String,
+    /// Ranges of a Monte Carlo study (the `[monte_carlo]` table).
+    pub monte_carlo: crate::monte_carlo::MonteCarloSpec,
 }
 
 #[derive(Debug, Deserialize)]
@@ -64,6 +66,8 @@ struct RawScenario {
     obstacles: Vec<RawObstacle>,
     #[serde(default)]
     truth: models::Truth,
+    #[serde(default)]
+    monte_carlo: crate::monte_carlo::MonteCarloSpec,
 }
 
 fn still_water() -> Current {
@@ -269,10 +273,12 @@ fn build(raw: RawScenario, file: &str) -> Result<Definition, LoadError> {
         truth: raw.truth,
     };
     scenario.validate().map_err(|e| invalid(e.to_string()))?;
+    raw.monte_carlo.validate().map_err(invalid)?;
     Ok(Definition {
         scenario,
         layout,
         source: file.to_string(),
+        monte_carlo: raw.monte_carlo,
     })
 }
 

@@ -7,8 +7,10 @@ pub mod builtin;
 pub mod error;
 pub mod file;
 pub mod layout;
+pub mod monte_carlo;
 
 pub use builtin::{all_builtin, builtin, builtin_names};
 pub use error::LoadError;
 pub use file::{Definition, load_dir, load_file, load_str};
 pub use layout::TargetLayout;
+pub use monte_carlo::MonteCarloSpec;

@@ -28,8 +28,70 @@ pub enum Command {
     /// Plan with all three methods (proposed, sequential access, leader-follower), verify each,
     /// and write `compare.json` and `compare.svg`.
     Compare(ScenarioArgs),
+    /// Monte Carlo robustness study: plan and fly many perturbed runs (see the README).
+    MonteCarlo(MonteCarloArgs),
     /// List the built-in scenarios.
     List,
+}
+
+/// Arguments of `monte-carlo`.
+#[derive(Debug, Clone, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct MonteCarloArgs {
+    /// `merge`: combine shard folders.
+    #[command(subcommand)]
+    pub merge: Option<MergeCommand>,
+    /// Scenario, and the output folder [default: out/<scenario>/monte-carlo].
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Runs in the whole study.
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub runs: u32,
+    /// Worker threads [default: the machine's cores].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// Study seed; run i draws from a seed derived from (seed, i).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Also fly every plan open loop and compare.
+    #[arg(long)]
+    pub compare_open_loop: bool,
+    /// Keep the finished runs of an interrupted study in the output folder.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only every N-th run starting at I (`I/N`, 0 <= I < N), for job arrays.
+    #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+}
+
+/// `monte-carlo merge`.
+#[derive(Debug, Clone, Subcommand)]
+pub enum MergeCommand {
+    /// Merge the `runs.csv` of shard folders into one study.
+    Merge {
+        /// Shard output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder of the merged study.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard index `{i}` is not a number"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|_| format!("shard count `{n}` is not a number"))?;
+    if n == 0 || i >= n {
+        return Err(format!("shard {i}/{n}: need 0 <= I < N"));
+    }
+    Ok((i, n))
 }
 
 /// Which scenario, and where to write.

@@ -14,6 +14,7 @@ fn main() -> ExitCode {
     match cli.command {
         Some(Command::List) => list(),
         Some(Command::Compare(args)) => compare(&args),
+        Some(Command::MonteCarlo(args)) => monte_carlo(&args),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Plan(args)) => plan(&args),
         None => run(&cli.run),
@@ -54,6 +55,93 @@ fn run(args: &RunArgs) -> ExitCode {
                     "the offline plan violates a constraint (see summary.json)",
                 )
             }
+        }
+        Err(e) => fail(EXIT_FAILED, &e),
+    }
+}
+
+fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
+    use sim::monte_carlo::{StudyOptions, StudySummary, merge, study};
+    let report = |s: &StudySummary, out: &std::path::Path| {
+        println!(
+            "monte carlo: {} runs ({} planned, {} failed); success rate {:.1}%",
+            s.runs,
+            s.planned_runs,
+            s.failed_runs,
+            100.0 * s.success_rate
+        );
+        let o = &s.energy_overrun_pct;
+        println!(
+            "energy overrun (%): mean {:+.2}, std {:.2}, p5 {:+.2}, p50 {:+.2}, p95 {:+.2}",
+            o.mean, o.std, o.p5, o.p50, o.p95
+        );
+        println!(
+            "rate-outage slots: mean {:.2}, p95 {:.0}; targets short: mean {:.2}; collisions: mean {:.2}",
+            s.rate_outage_slots.mean,
+            s.rate_outage_slots.p95,
+            s.targets_short.mean,
+            s.collisions.mean
+        );
+        if let Some(ol) = &s.open_loop {
+            println!(
+                "open loop: success rate {:.1}%, overrun mean {:+.2}%, rate-outage slots mean {:.2}",
+                100.0 * ol.success_rate,
+                ol.energy_overrun_pct.mean,
+                ol.rate_outage_slots.mean
+            );
+        }
+        println!(
+            "wrote {}/{{runs.csv, summary.json, overrun.svg}}",
+            out.display()
+        );
+        if s.planned_runs == 0 {
+            fail(
+                EXIT_FAILED,
+                &format!("every run failed to plan (first: {:?})", s.failures.first()),
+            )
+        } else {
+            ExitCode::SUCCESS
+        }
+    };
+    if let Some(sim::cli::MergeCommand::Merge { dirs, out }) = &args.merge {
+        return match merge(dirs, out) {
+            Ok(s) => report(&s, out),
+            Err(e) => fail(EXIT_BAD_INPUT, &e),
+        };
+    }
+    let def = match sim::load_scenario(&args.scenario) {
+        Ok(d) => d,
+        Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
+    };
+    let out = args.scenario.out.clone().unwrap_or_else(|| {
+        std::path::PathBuf::from("out")
+            .join(&def.scenario.name)
+            .join("monte-carlo")
+    });
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let options = StudyOptions {
+        runs: args.runs as usize,
+        jobs,
+        seed: args.seed,
+        compare_open_loop: args.compare_open_loop,
+        shard: args.shard,
+        resume: args.resume,
+        out: out.clone(),
+        progress: true,
+    };
+    let t = std::time::Instant::now();
+    match study(&def, &options) {
+        Ok(s) => {
+            let secs = t.elapsed().as_secs_f64();
+            println!(
+                "{} runs in {secs:.1} s ({:.2} runs/s, {jobs} jobs)",
+                s.runs,
+                s.runs as f64 / secs
+            );
+            report(&s, &out)
         }
         Err(e) => fail(EXIT_FAILED, &e),
     }

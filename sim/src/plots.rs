@@ -401,3 +401,50 @@ pub fn energy_over_time(path: &Path, title: &str, records: &[SlotRecord]) -> Res
         Ok(())
     })
 }
+
+/// A histogram of `values` (20 bins).
+pub fn histogram(path: &Path, title: &str, x_desc: &str, values: &[f64]) -> Result<(), String> {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (lo.min(0.0) - 1.0, hi.max(0.0) + 1.0)
+    };
+    let bins = 20;
+    let width = (hi - lo) / bins as f64;
+    let mut counts = vec![0usize; bins];
+    for &v in values {
+        let b = (((v - lo) / width) as usize).min(bins - 1);
+        counts[b] += 1;
+    }
+    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    write_svg(path, (720, 420), |root| {
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(36)
+            .y_label_area_size(44)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(to_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("runs")
+            .draw()
+            .map_err(to_err)?;
+        chart
+            .draw_series(counts.iter().enumerate().map(|(i, &c)| {
+                let x0 = lo + i as f64 * width;
+                Rectangle::new(
+                    [(x0, 0.0), (x0 + width, c as f64)],
+                    RGBColor(0, 110, 230).mix(0.7).filled(),
+                )
+            }))
+            .map_err(to_err)?;
+        Ok(())
+    })
+}

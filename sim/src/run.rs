@@ -32,6 +32,10 @@ pub struct RunOptions {
     pub world: WorldOptions,
     /// Replanner.
     pub mpc: MpcOptions,
+    /// Standard deviation (m) of the position measurements handed to the replanner.
+    pub measurement_noise: f64,
+    /// Seed of the measurement noise.
+    pub noise_seed: u64,
 }
 
 impl Default for RunOptions {
@@ -40,8 +44,27 @@ impl Default for RunOptions {
             replan: true,
             world: WorldOptions::default(),
             mpc: MpcOptions::default(),
+            measurement_noise: 0.0,
+            noise_seed: 0,
         }
     }
+}
+
+/// A deterministic standard normal draw for `(seed, a, b)` (SplitMix64 and Box-Muller), so that
+/// runs do not depend on thread scheduling.
+pub fn normal(seed: u64, a: u64, b: u64) -> f64 {
+    let u1 = (splitmix(seed ^ splitmix(a ^ splitmix(b))) >> 11) as f64 + 0.5;
+    let u2 = (splitmix(seed ^ splitmix(a ^ splitmix(b ^ 0x5555))) >> 11) as f64;
+    let scale = (1u64 << 53) as f64;
+    (-2.0 * (u1 / scale).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2 / scale).cos()
+}
+
+/// SplitMix64 finalizer.
+pub fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
 }
 
 /// One slot, planned and realized.
@@ -222,8 +245,21 @@ pub fn simulate(
     let one = Complex64::new(1.0, 0.0);
     for slot in &plan.slots {
         let n = slot.n;
+        // What the replanner measures: the true positions plus sensor noise.
+        let sigma = options.measurement_noise;
+        let noisy = |p: Vector2<f64>, which: u64| {
+            if sigma > 0.0 {
+                p + Vector2::new(
+                    normal(options.noise_seed, n as u64, 4 * which),
+                    normal(options.noise_seed, n as u64, 4 * which + 1),
+                ) * sigma
+            } else {
+                p
+            }
+        };
+        let (uav_meas, usv_meas) = (noisy(prev.uav, 0), noisy(prev.usv, 1));
         let cmd = if options.replan {
-            let mut c = mpc.step(n, prev.uav, prev.usv, &sensed);
+            let mut c = mpc.step(n, uav_meas, usv_meas, &sensed);
             // Beams for where the vehicles will actually be: predict the slot with the model
             // current and re-design if the prediction misses the command's targets.
             let t = std::time::Instant::now();
@@ -236,7 +272,7 @@ pub fn simulate(
             c.solve_ms += t.elapsed().as_secs_f64() * 1e3;
             c
         } else {
-            mpc.offline(n, prev.uav, prev.usv, false)
+            mpc.offline(n, uav_meas, usv_meas, false)
         };
         let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
         let now = world.state();

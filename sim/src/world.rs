@@ -38,6 +38,9 @@ pub struct WorldOptions {
     pub velocity_gain: f64,
     /// Physical obstacle radius = safety radius − this margin (m).
     pub obstacle_margin: f64,
+    /// USV thrust limit as a fraction of what the hull needs at `v_usv_max` (actuator
+    /// degradation in robustness runs).
+    pub usv_thrust_scale: f64,
 }
 
 impl Default for WorldOptions {
@@ -51,6 +54,7 @@ impl Default for WorldOptions {
             uav_max_accel: 20.0,
             velocity_gain: 12.0,
             obstacle_margin: 2.0,
+            usv_thrust_scale: 1.0,
         }
     }
 }
@@ -202,7 +206,8 @@ impl World {
             ..IntegrationParameters::default()
         };
         let v = p.v_usv_max;
-        let usv_max_thrust = p.alpha * v + options.usv_quadratic_drag * v * v;
+        let usv_max_thrust =
+            (p.alpha * v + options.usv_quadratic_drag * v * v) * options.usv_thrust_scale;
         World {
             params: p,
             options,

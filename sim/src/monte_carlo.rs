@@ -1,0 +1,579 @@
+//! Monte Carlo robustness studies: how often does a plan still work, and what does it cost, when
+//! the world is not the model?
+//!
+//! Run `i` of a study with seed `S` draws everything from its own seed `splitmix(S ^ splitmix(i))`,
+//! so results depend neither on `--jobs` nor on the order runs finish: a target layout (from the
+//! scenario's generator), a true current (amplitude and pattern errors, a gust, a random flow),
+//! position-measurement noise, Rician fading on the link, and a weaker USV drive; the ranges come
+//! from the scenario's `[monte_carlo]` table. Each run plans, flies closed loop (and open loop
+//! with `--compare-open-loop`), and yields one row of `runs.csv`; a run whose planning fails is a
+//! row with its error. Finished rows are appended to `runs.csv.part` at once, so an interrupted
+//! study resumes (`--resume`) without redoing or losing them; at the end `runs.csv` is written
+//! sorted by run, and `summary.json` and `overrun.svg` beside it. `--shard I/N` runs every N-th
+//! run from I, and `merge` combines shard folders into the study a single machine would write.
+
+use crate::output::{write_atomic, write_json};
+use crate::run::{RunOptions, normal, simulate, splitmix};
+use crate::world::WorldOptions;
+use models::Truth;
+use num_complex::Complex64;
+use rayon::prelude::*;
+use scenarios::Definition;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Options of a study.
+#[derive(Debug, Clone)]
+pub struct StudyOptions {
+    /// Number of runs of the whole study.
+    pub runs: usize,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Study seed.
+    pub seed: u64,
+    /// Also fly every plan open loop.
+    pub compare_open_loop: bool,
+    /// `(I, N)`: only runs `i` with `i % N == I`.
+    pub shard: Option<(usize, usize)>,
+    /// Keep the finished rows of an earlier, interrupted study in the same folder.
+    pub resume: bool,
+    /// Output folder.
+    pub out: PathBuf,
+    /// Show a progress bar (on a terminal).
+    pub progress: bool,
+}
+
+/// The values drawn for one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Draw {
+    /// Seed of the run.
+    pub seed: u64,
+    /// Seed of the target layout (0 when the layout is fixed).
+    pub layout_seed: u64,
+    /// Amplitude factor of the true current.
+    pub current_scale: f64,
+    /// Pattern shift (m).
+    pub current_shift: [f64; 2],
+    /// Gust amplitude (m/s).
+    pub gust_amplitude: f64,
+    /// Gust period (s).
+    pub gust_period: f64,
+    /// Gust direction (degrees).
+    pub gust_direction_deg: f64,
+    /// Random flow (m/s).
+    pub current_noise: f64,
+    /// Position measurement noise (m).
+    pub position_noise: f64,
+    /// Rician K-factor (dB), NaN without fading.
+    pub rician_k_db: f64,
+    /// USV thrust limit fraction.
+    pub thrust_fraction: f64,
+}
+
+fn uniform(seed: u64, k: u64) -> f64 {
+    (splitmix(seed ^ splitmix(k.wrapping_mul(0x2545_F491_4F6C_DD1D))) >> 11) as f64
+        / (1u64 << 53) as f64
+}
+
+/// The seed of run `i`.
+pub fn run_seed(study_seed: u64, i: usize) -> u64 {
+    splitmix(study_seed ^ splitmix(i as u64))
+}
+
+/// Draws run `i`'s perturbations.
+pub fn draw(def: &Definition, study_seed: u64, i: usize) -> Draw {
+    let mc = &def.monte_carlo;
+    let seed = run_seed(study_seed, i);
+    let u = |k| uniform(seed, k);
+    let sym = |k, a: f64| a * (2.0 * u(k) - 1.0);
+    Draw {
+        seed,
+        layout_seed: if mc.redraw_layout && def.layout.is_random() {
+            splitmix(seed ^ 1)
+        } else {
+            0
+        },
+        current_scale: 1.0 + sym(2, mc.current_scale_error),
+        current_shift: [sym(3, mc.current_shift), sym(4, mc.current_shift)],
+        gust_amplitude: mc.gust_amplitude * u(5),
+        gust_period: 20.0 + 40.0 * u(6),
+        gust_direction_deg: 360.0 * u(7),
+        current_noise: mc.current_noise,
+        position_noise: mc.position_noise,
+        rician_k_db: if mc.fading { mc.rician_k_db } else { f64::NAN },
+        thrust_fraction: mc.thrust_fraction_min + (1.0 - mc.thrust_fraction_min) * u(8),
+    }
+}
+
+/// One row of `runs.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Run index.
+    pub run: usize,
+    /// What was drawn.
+    pub draw: Draw,
+    /// Planned total energy (kJ).
+    pub planned_kj: f64,
+    /// Realized total energy, closed loop (kJ).
+    pub realized_kj: f64,
+    /// Realized over planned (%).
+    pub overrun_pct: f64,
+    /// Slots with the rate below Γ_c.
+    pub rate_outage_slots: usize,
+    /// Targets short of Γ_s^total.
+    pub targets_short: usize,
+    /// Slots with a hull contact.
+    pub collisions: usize,
+    /// Mission slots.
+    pub slots: usize,
+    /// Open-loop realized energy (kJ), NaN when not compared.
+    pub open_realized_kj: f64,
+    /// Open-loop rate outages.
+    pub open_rate_outage_slots: usize,
+    /// Open-loop targets short.
+    pub open_targets_short: usize,
+    /// Open-loop collisions.
+    pub open_collisions: usize,
+    /// Why the run failed; empty when it did not.
+    pub error: String,
+    /// Planning time (ms); not written to `runs.csv`.
+    pub plan_ms: f64,
+    /// Replan p99 (ms); not written to `runs.csv`.
+    pub replan_p99_ms: f64,
+}
+
+const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,error";
+
+impl Row {
+    fn csv(&self) -> String {
+        let d = &self.draw;
+        format!(
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},\"{}\"",
+            self.run,
+            d.seed,
+            d.layout_seed,
+            d.current_scale,
+            d.current_shift[0],
+            d.current_shift[1],
+            d.gust_amplitude,
+            d.gust_period,
+            d.gust_direction_deg,
+            d.current_noise,
+            d.position_noise,
+            d.rician_k_db,
+            d.thrust_fraction,
+            self.planned_kj,
+            self.realized_kj,
+            self.overrun_pct,
+            self.rate_outage_slots,
+            self.targets_short,
+            self.collisions,
+            self.slots,
+            self.open_realized_kj,
+            self.open_rate_outage_slots,
+            self.open_targets_short,
+            self.open_collisions,
+            self.error.replace('"', "'").replace('\n', " "),
+        )
+    }
+}
+
+/// Plans and flies run `i`.
+pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: bool) -> Row {
+    let d = draw(def, study_seed, i);
+    let mut s = def.scenario.clone();
+    if d.layout_seed != 0 {
+        s.targets = def.layout.with_seed(d.layout_seed).generate();
+    }
+    s.truth = Truth {
+        scale: d.current_scale,
+        shift: d.current_shift,
+        gust_amplitude: d.gust_amplitude,
+        gust_period: d.gust_period,
+        gust_direction_deg: d.gust_direction_deg,
+        noise: d.current_noise,
+        seed: d.seed,
+    };
+    let mut row = Row {
+        run: i,
+        draw: d.clone(),
+        planned_kj: f64::NAN,
+        realized_kj: f64::NAN,
+        overrun_pct: f64::NAN,
+        rate_outage_slots: 0,
+        targets_short: 0,
+        collisions: 0,
+        slots: 0,
+        open_realized_kj: f64::NAN,
+        open_rate_outage_slots: 0,
+        open_targets_short: 0,
+        open_collisions: 0,
+        error: String::new(),
+        plan_ms: 0.0,
+        replan_p99_ms: 0.0,
+    };
+    if let Err(e) = s.validate() {
+        row.error = e.to_string();
+        return row;
+    }
+    let mission = match planner::plan(&s) {
+        Ok(m) => m,
+        Err(e) => {
+            row.error = e.to_string();
+            return row;
+        }
+    };
+    let options = RunOptions {
+        world: WorldOptions {
+            usv_thrust_scale: d.thrust_fraction,
+            ..WorldOptions::default()
+        },
+        measurement_noise: d.position_noise,
+        noise_seed: d.seed ^ 0xA5A5,
+        ..RunOptions::default()
+    };
+    // Rician fading of the UAV-USV link: ι = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1).
+    let (fading_seed, k_db) = (d.seed ^ 0xF00D, d.rician_k_db);
+    let fading = move |n: usize| {
+        if k_db.is_nan() {
+            return Complex64::new(1.0, 0.0);
+        }
+        let k = 10f64.powf(k_db / 10.0);
+        let los = (k / (k + 1.0)).sqrt();
+        let nlos = (1.0 / (2.0 * (k + 1.0))).sqrt();
+        Complex64::new(
+            los + nlos * normal(fading_seed, n as u64, 0),
+            nlos * normal(fading_seed, n as u64, 1),
+        )
+    };
+    let (_, closed) = simulate(&s, &mission.plan, &options, Some(&fading));
+    row.planned_kj = closed.planned_total_kj;
+    row.realized_kj = closed.realized_total_kj;
+    row.overrun_pct = closed.energy_overrun_pct;
+    row.rate_outage_slots = closed.rate_outage_slots;
+    row.targets_short = closed.targets_short;
+    row.collisions = closed.collisions;
+    row.slots = closed.slots;
+    row.plan_ms = mission.plan.solve_ms.total;
+    row.replan_p99_ms = closed.replan_ms.p99;
+    if compare_open_loop {
+        let open_options = RunOptions {
+            replan: false,
+            ..options
+        };
+        let (_, open) = simulate(&s, &mission.plan, &open_options, Some(&fading));
+        row.open_realized_kj = open.realized_total_kj;
+        row.open_rate_outage_slots = open.rate_outage_slots;
+        row.open_targets_short = open.targets_short;
+        row.open_collisions = open.collisions;
+    }
+    row
+}
+
+/// Statistics of one quantity over the successful runs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Stats {
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub std: f64,
+    /// 5th percentile.
+    pub p5: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+}
+
+impl Stats {
+    /// Of a sample (NaNs dropped).
+    pub fn of(xs: impl IntoIterator<Item = f64>) -> Stats {
+        let mut v: Vec<f64> = xs.into_iter().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return Stats::default();
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        let std = (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+        let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+        Stats {
+            mean,
+            std,
+            p5: q(0.05),
+            p50: q(0.5),
+            p95: q(0.95),
+        }
+    }
+}
+
+/// `summary.json` of a study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudySummary {
+    /// Scenario.
+    pub scenario: String,
+    /// Rows.
+    pub runs: usize,
+    /// Runs that planned and flew.
+    pub planned_runs: usize,
+    /// Runs whose planning failed.
+    pub failed_runs: usize,
+    /// Runs with no rate outage, no target short and no collision (closed loop).
+    pub success_rate: f64,
+    /// Realized over planned (%).
+    pub energy_overrun_pct: Stats,
+    /// Realized energy (kJ).
+    pub realized_kj: Stats,
+    /// Rate-outage slots.
+    pub rate_outage_slots: Stats,
+    /// Targets short.
+    pub targets_short: Stats,
+    /// Collisions.
+    pub collisions: Stats,
+    /// Open loop, when compared: success rate and overrun.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub open_loop: Option<OpenLoopSummary>,
+    /// The failures: run and reason.
+    pub failures: Vec<(usize, String)>,
+}
+
+/// Open-loop figures of a study.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OpenLoopSummary {
+    /// Runs with no rate outage, no target short and no collision.
+    pub success_rate: f64,
+    /// Realized over planned (%).
+    pub energy_overrun_pct: Stats,
+    /// Rate-outage slots.
+    pub rate_outage_slots: Stats,
+}
+
+/// Summarizes rows (sorted by run).
+pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
+    let ok: Vec<&Row> = rows.iter().filter(|r| r.error.is_empty()).collect();
+    let n = ok.len().max(1) as f64;
+    let success = ok
+        .iter()
+        .filter(|r| r.rate_outage_slots == 0 && r.targets_short == 0 && r.collisions == 0)
+        .count();
+    let open = ok
+        .iter()
+        .any(|r| r.open_realized_kj.is_finite())
+        .then(|| OpenLoopSummary {
+            success_rate: ok
+                .iter()
+                .filter(|r| {
+                    r.open_rate_outage_slots == 0
+                        && r.open_targets_short == 0
+                        && r.open_collisions == 0
+                })
+                .count() as f64
+                / n,
+            energy_overrun_pct: Stats::of(
+                ok.iter()
+                    .map(|r| 100.0 * (r.open_realized_kj - r.planned_kj) / r.planned_kj),
+            ),
+            rate_outage_slots: Stats::of(ok.iter().map(|r| r.open_rate_outage_slots as f64)),
+        });
+    StudySummary {
+        scenario: scenario.to_string(),
+        runs: rows.len(),
+        planned_runs: ok.len(),
+        failed_runs: rows.len() - ok.len(),
+        success_rate: if ok.is_empty() {
+            0.0
+        } else {
+            success as f64 / n
+        },
+        energy_overrun_pct: Stats::of(ok.iter().map(|r| r.overrun_pct)),
+        realized_kj: Stats::of(ok.iter().map(|r| r.realized_kj)),
+        rate_outage_slots: Stats::of(ok.iter().map(|r| r.rate_outage_slots as f64)),
+        targets_short: Stats::of(ok.iter().map(|r| r.targets_short as f64)),
+        collisions: Stats::of(ok.iter().map(|r| r.collisions as f64)),
+        open_loop: open,
+        failures: rows
+            .iter()
+            .filter(|r| !r.error.is_empty())
+            .map(|r| (r.run, r.error.clone()))
+            .collect(),
+    }
+}
+
+/// Reads the rows of a `runs.csv` (or `.part`) text: run index → line. A torn last line (no
+/// newline) is dropped.
+fn read_rows(text: &str) -> BTreeMap<usize, String> {
+    let mut out = BTreeMap::new();
+    let complete = if text.ends_with('\n') {
+        text
+    } else {
+        &text[..text.rfind('\n').map_or(0, |i| i + 1)]
+    };
+    for line in complete.lines().skip_while(|l| l.starts_with("run,")) {
+        if let Some(Ok(run)) = line.split(',').next().map(str::parse::<usize>) {
+            out.insert(run, line.to_string());
+        }
+    }
+    out
+}
+
+/// Parses a `runs.csv` line back into the numbers the summary needs.
+fn parse_row(line: &str) -> Option<Row> {
+    // Fields before the quoted error never contain commas.
+    let (head, error) = line.split_once(",\"")?;
+    let f: Vec<&str> = head.split(',').collect();
+    if f.len() < 24 {
+        return None;
+    }
+    let x = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
+    let n = |i: usize| f[i].parse::<usize>().unwrap_or(0);
+    Some(Row {
+        run: n(0),
+        draw: Draw {
+            seed: f[1].parse().ok()?,
+            layout_seed: f[2].parse().ok()?,
+            current_scale: x(3),
+            current_shift: [x(4), x(5)],
+            gust_amplitude: x(6),
+            gust_period: x(7),
+            gust_direction_deg: x(8),
+            current_noise: x(9),
+            position_noise: x(10),
+            rician_k_db: x(11),
+            thrust_fraction: x(12),
+        },
+        planned_kj: x(13),
+        realized_kj: x(14),
+        overrun_pct: x(15),
+        rate_outage_slots: n(16),
+        targets_short: n(17),
+        collisions: n(18),
+        slots: n(19),
+        open_realized_kj: x(20),
+        open_rate_outage_slots: n(21),
+        open_targets_short: n(22),
+        open_collisions: n(23),
+        error: error.trim_end_matches('"').to_string(),
+        plan_ms: 0.0,
+        replan_p99_ms: 0.0,
+    })
+}
+
+/// Writes `runs.csv`, `summary.json` and `overrun.svg` from the rows (by run index).
+pub fn finish(
+    out: &Path,
+    scenario: &str,
+    lines: &BTreeMap<usize, String>,
+) -> Result<StudySummary, String> {
+    let mut text = String::from(HEADER);
+    text.push('\n');
+    for line in lines.values() {
+        text.push_str(line);
+        text.push('\n');
+    }
+    write_atomic(&out.join("runs.csv"), text.as_bytes()).map_err(|e| e.to_string())?;
+    let rows: Vec<Row> = lines.values().filter_map(|l| parse_row(l)).collect();
+    let summary = summarize(scenario, &rows);
+    write_json(&out.join("summary.json"), &summary).map_err(|e| e.to_string())?;
+    crate::plots::histogram(
+        &out.join("overrun.svg"),
+        &format!(
+            "{scenario}: energy overrun over {} runs",
+            summary.planned_runs
+        ),
+        "realized / planned - 1 (%)",
+        &rows
+            .iter()
+            .filter(|r| r.error.is_empty())
+            .map(|r| r.overrun_pct)
+            .collect::<Vec<_>>(),
+    )?;
+    Ok(summary)
+}
+
+/// Runs a study (or a shard of it).
+pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, String> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let part = out.join("runs.csv.part");
+    let mut done: BTreeMap<usize, String> = BTreeMap::new();
+    if options.resume {
+        for f in [out.join("runs.csv"), part.clone()] {
+            if let Ok(text) = std::fs::read_to_string(&f) {
+                done.extend(read_rows(&text));
+            }
+        }
+    }
+    // Rewrite the part file with the complete rows only (drops a torn line), then append.
+    let mut text = String::new();
+    for line in done.values() {
+        text.push_str(line);
+        text.push('\n');
+    }
+    write_atomic(&part, text.as_bytes()).map_err(|e| e.to_string())?;
+    let todo: Vec<usize> = (0..options.runs)
+        .filter(|i| options.shard.is_none_or(|(k, n)| i % n == k))
+        .filter(|i| !done.contains_key(i))
+        .collect();
+    let file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&part)
+        .map_err(|e| format!("{}: {e}", part.display()))?;
+    let sink = Mutex::new(file);
+    let bar = if options.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new(todo.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| e.to_string())?;
+    let fresh: Vec<(usize, String)> = pool.install(|| {
+        todo.par_iter()
+            .map(|&i| {
+                let row = run_one(def, options.seed, i, options.compare_open_loop);
+                let line = row.csv();
+                if let Ok(mut f) = sink.lock() {
+                    let _ = writeln!(f, "{line}");
+                    let _ = f.flush();
+                }
+                bar.inc(1);
+                (i, line)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    done.extend(fresh);
+    let summary = finish(out, &def.scenario.name, &done)?;
+    let _ = std::fs::remove_file(&part);
+    Ok(summary)
+}
+
+/// Merges shard folders into one study.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<StudySummary, String> {
+    let mut lines = BTreeMap::new();
+    let mut scenario = String::new();
+    for d in dirs {
+        let text = std::fs::read_to_string(d.join("runs.csv"))
+            .map_err(|e| format!("{}: {e}", d.join("runs.csv").display()))?;
+        for (run, line) in read_rows(&text) {
+            if lines.insert(run, line).is_some() {
+                return Err(format!(
+                    "run {run} appears in two shards (last in {})",
+                    d.display()
+                ));
+            }
+        }
+        if scenario.is_empty()
+            && let Ok(s) = std::fs::read_to_string(d.join("summary.json"))
+            && let Ok(v) = serde_json::from_str::<serde_json::Value>(&s)
+        {
+            scenario = v["scenario"].as_str().unwrap_or_default().to_string();
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    finish(out, &scenario, &lines)
+}
