@@ -39,6 +39,34 @@ fn write_svg(
     crate::output::write_atomic(path, buf.as_bytes()).map_err(to_err)
 }
 
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The obstacles' safety circles, filled grey.
+fn draw_obstacles(chart: &mut Chart<'_, '_>, scenario: &Scenario) -> Result<(), String> {
+    for o in &scenario.obstacles {
+        let ring: Vec<(f64, f64)> = (0..=48)
+            .map(|i| {
+                let a = i as f64 / 48.0 * std::f64::consts::TAU;
+                (
+                    o.center.x + o.radius * a.cos(),
+                    o.center.y + o.radius * a.sin(),
+                )
+            })
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                ring,
+                RGBColor(150, 150, 150).mix(0.5).filled(),
+            )))
+            .map_err(to_err)?;
+    }
+    Ok(())
+}
+
 /// Top view: targets, obstacles, hover points, and the given tracks.
 pub fn top_view(
     path: &Path,
@@ -82,23 +110,7 @@ pub fn top_view(
             .y_desc("y (m)")
             .draw()
             .map_err(to_err)?;
-        for o in &scenario.obstacles {
-            let ring: Vec<(f64, f64)> = (0..=48)
-                .map(|i| {
-                    let a = i as f64 / 48.0 * std::f64::consts::TAU;
-                    (
-                        o.center.x + o.radius * a.cos(),
-                        o.center.y + o.radius * a.sin(),
-                    )
-                })
-                .collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    ring,
-                    RGBColor(150, 150, 150).mix(0.5).filled(),
-                )))
-                .map_err(to_err)?;
-        }
+        draw_obstacles(&mut chart, scenario)?;
         for hp in &plan.hover_points {
             for &k in &hp.targets {
                 let t = scenario.targets[k];
@@ -207,23 +219,7 @@ pub fn top_view_panels(
                 .y_desc("y (m)")
                 .draw()
                 .map_err(to_err)?;
-            for o in &scenario.obstacles {
-                let ring: Vec<(f64, f64)> = (0..=48)
-                    .map(|i| {
-                        let a = i as f64 / 48.0 * std::f64::consts::TAU;
-                        (
-                            o.center.x + o.radius * a.cos(),
-                            o.center.y + o.radius * a.sin(),
-                        )
-                    })
-                    .collect();
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        ring,
-                        RGBColor(150, 150, 150).mix(0.5).filled(),
-                    )))
-                    .map_err(to_err)?;
-            }
+            draw_obstacles(&mut chart, scenario)?;
             for t in tracks {
                 let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p.x, p.y)).collect();
                 chart

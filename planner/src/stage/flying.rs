@@ -217,32 +217,10 @@ impl FlyingStage<'_> {
             pr.minimize(&(v(pc) * (dt * scale)));
             // USV: speed limit and energy α ‖Δb/δ − v_w(b^κ[n])‖² δ (h111).
             let w = self.current.velocity_at(&x.usv[n], t);
-            let bvel = [
-                (b[n][0].clone() - b[n - 1][0].clone()) * (1.0 / dt),
-                (b[n][1].clone() - b[n - 1][1].clone()) * (1.0 / dt),
-            ];
-            pr.soc(vec![c(p.v_usv_max), bvel[0].clone(), bvel[1].clone()]);
-            pr.minimize_square(p.alpha * dt * scale, &(bvel[0].clone() - w.x));
-            pr.minimize_square(p.alpha * dt * scale, &(bvel[1].clone() - w.y));
+            super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
             // Obstacles (p0-3), linearized with penalized slack.
             if n < n_slots {
-                for o in self.obstacles {
-                    let d = x.usv[n] - o.center;
-                    let nrm = if d.norm() > 1e-9 {
-                        d / d.norm()
-                    } else {
-                        Vector2::new(1.0, 0.0)
-                    };
-                    let slack = pr.var("obstacle_slack");
-                    pr.nonneg(v(slack));
-                    pr.nonneg(
-                        b[n][0].clone() * nrm.x + b[n][1].clone() * nrm.y
-                            - (nrm.x * o.center.x + nrm.y * o.center.y)
-                            - (o.radius + crate::stage::OBSTACLE_BUFFER)
-                            + v(slack),
-                    );
-                    pr.minimize(&(v(slack) * (PENALTY * scale)));
-                }
+                super::keep_out(&mut pr, &b[n], &x.usv[n], self.obstacles, PENALTY * scale);
             }
         }
         let sol = pr.solve()?;

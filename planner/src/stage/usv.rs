@@ -61,35 +61,13 @@ impl UsvStep<'_> {
                 // Price of the radio power: ∂P/∂b · b (constant dropped).
                 let g = self.price[i - 1];
                 pr.minimize(&((v(bb[0]) * g.x + v(bb[1]) * g.y) * (dt * scale)));
-                for o in self.obstacles {
-                    let d = x - o.center;
-                    let n = if d.norm() > 1e-9 {
-                        d / d.norm()
-                    } else {
-                        Vector2::new(1.0, 0.0)
-                    };
-                    let slack = pr.var("obstacle_slack");
-                    pr.nonneg(v(slack));
-                    pr.nonneg(
-                        v(bb[0]) * n.x + v(bb[1]) * n.y
-                            - (n.x * o.center.x + n.y * o.center.y)
-                            - (o.radius + super::OBSTACLE_BUFFER)
-                            + v(slack),
-                    );
-                    pr.minimize(&(v(slack) * (PENALTY * scale)));
-                }
+                super::keep_out(&mut pr, &b[i], x, self.obstacles, PENALTY * scale);
             }
         }
         for n in 1..=n_slots {
             let t = self.start_time + (n - 1) as f64 * dt;
             let w = self.current.velocity_at(&self.path[n], t);
-            let vel = [
-                (b[n][0].clone() - b[n - 1][0].clone()) * (1.0 / dt),
-                (b[n][1].clone() - b[n - 1][1].clone()) * (1.0 / dt),
-            ];
-            pr.soc(vec![c(p.v_usv_max), vel[0].clone(), vel[1].clone()]);
-            pr.minimize_square(p.alpha * dt * scale, &(vel[0].clone() - w.x));
-            pr.minimize_square(p.alpha * dt * scale, &(vel[1].clone() - w.y));
+            super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
         }
         if vars.is_empty() {
             return Ok(self.path.to_vec());
