@@ -46,6 +46,19 @@ pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult
     let path = out.join("slots.csv");
     write_atomic(&path, slots_csv(&records).as_bytes()).map_err(e)?;
     files.push(path);
+    // Per-slot replan times: wall-clock, so kept out of the deterministic slots.csv.
+    let path = out.join("timings.csv");
+    let mut timings = String::from("n,replan_ms,replan\n");
+    for r in &records {
+        timings.push_str(&format!(
+            "{},{:.4},{}\n",
+            r.n,
+            r.solve_ms,
+            r.replan.split(':').next().unwrap_or("")
+        ));
+    }
+    write_atomic(&path, timings.as_bytes()).map_err(e)?;
+    files.push(path);
     let path = out.join("summary.json");
     let mut value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
     value["plan_verified"] = serde_json::Value::Bool(verify.ok());
