@@ -67,6 +67,60 @@ fn draw_obstacles(chart: &mut Chart<'_, '_>, scenario: &Scenario) -> Result<(), 
     Ok(())
 }
 
+/// A square extent (m) around the targets, the start, the end and every track, 20 m margin.
+fn square_extent<'t, 'a: 't>(
+    scenario: &Scenario,
+    tracks: impl Iterator<Item = &'t Track<'a>>,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    let mut grow = |p: &Vector2<f64>| {
+        x0 = x0.min(p.x);
+        x1 = x1.max(p.x);
+        y0 = y0.min(p.y);
+        y1 = y1.max(p.y);
+    };
+    scenario.targets.iter().for_each(&mut grow);
+    for t in tracks {
+        t.points.iter().for_each(&mut grow);
+    }
+    grow(&scenario.start);
+    grow(&scenario.end);
+    let span = (x1 - x0).max(y1 - y0) + 40.0;
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (
+        cx - span / 2.0..cx + span / 2.0,
+        cy - span / 2.0..cy + span / 2.0,
+    )
+}
+
+/// A top-view chart with metre axes: `(caption size, margin, x label area, y label area)`.
+fn top_chart<'a, 'b>(
+    area: &'a DrawingArea<SVGBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    (font, margin, x_area, y_area): (u32, u32, u32, u32),
+    (xr, yr): (std::ops::Range<f64>, std::ops::Range<f64>),
+) -> Result<Chart<'a, 'b>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", font))
+        .margin(margin)
+        .x_label_area_size(x_area)
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(xr, yr)
+        .map_err(to_err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()
+        .map_err(to_err)?;
+    Ok(chart)
+}
+
 /// Top view: targets, obstacles, hover points, and the given tracks.
 pub fn top_view(
     path: &Path,
@@ -75,41 +129,9 @@ pub fn top_view(
     plan: &Plan,
     tracks: &[Track<'_>],
 ) -> Result<(), String> {
-    let mut xs: Vec<f64> = scenario.targets.iter().map(|t| t.x).collect();
-    let mut ys: Vec<f64> = scenario.targets.iter().map(|t| t.y).collect();
-    for t in tracks {
-        xs.extend(t.points.iter().map(|p| p.x));
-        ys.extend(t.points.iter().map(|p| p.y));
-    }
-    xs.extend([scenario.start.x, scenario.end.x]);
-    ys.extend([scenario.start.y, scenario.end.y]);
-    let (x0, x1) = (
-        xs.iter().cloned().fold(f64::INFINITY, f64::min) - 20.0,
-        xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 20.0,
-    );
-    let (y0, y1) = (
-        ys.iter().cloned().fold(f64::INFINITY, f64::min) - 20.0,
-        ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + 20.0,
-    );
-    let span = (x1 - x0).max(y1 - y0);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (xr, yr) = square_extent(scenario, tracks.iter());
     write_svg(path, (760, 760), |root| {
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 20))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(44)
-            .build_cartesian_2d(
-                cx - span / 2.0..cx + span / 2.0,
-                cy - span / 2.0..cy + span / 2.0,
-            )
-            .map_err(to_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .draw()
-            .map_err(to_err)?;
+        let mut chart = top_chart(&root, title, (20, 12, 36, 44), (xr.clone(), yr.clone()))?;
         draw_obstacles(&mut chart, scenario)?;
         for hp in &plan.hover_points {
             for &k in &hp.targets {
@@ -176,49 +198,14 @@ pub fn top_view_panels(
     panels: &[(String, &Plan, Vec<Track<'_>>)],
 ) -> Result<(), String> {
     let n = panels.len().max(1) as u32;
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
+    let (xr, yr) = square_extent(
+        scenario,
+        panels.iter().flat_map(|(_, _, tracks)| tracks.iter()),
     );
-    let mut grow = |p: &Vector2<f64>| {
-        x0 = x0.min(p.x);
-        x1 = x1.max(p.x);
-        y0 = y0.min(p.y);
-        y1 = y1.max(p.y);
-    };
-    for t in &scenario.targets {
-        grow(t);
-    }
-    for (_, _, tracks) in panels {
-        for t in tracks {
-            t.points.iter().for_each(&mut grow);
-        }
-    }
-    grow(&scenario.start);
-    grow(&scenario.end);
-    let span = (x1 - x0).max(y1 - y0) + 40.0;
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     write_svg(path, (520 * n, 540), |root| {
         let areas = root.split_evenly((1, n as usize));
         for (area, (title, plan, tracks)) in areas.iter().zip(panels) {
-            let mut chart = ChartBuilder::on(area)
-                .caption(title, ("sans-serif", 18))
-                .margin(10)
-                .x_label_area_size(30)
-                .y_label_area_size(40)
-                .build_cartesian_2d(
-                    cx - span / 2.0..cx + span / 2.0,
-                    cy - span / 2.0..cy + span / 2.0,
-                )
-                .map_err(to_err)?;
-            chart
-                .configure_mesh()
-                .x_desc("x (m)")
-                .y_desc("y (m)")
-                .draw()
-                .map_err(to_err)?;
+            let mut chart = top_chart(area, title, (18, 10, 30, 40), (xr.clone(), yr.clone()))?;
             draw_obstacles(&mut chart, scenario)?;
             for t in tracks {
                 let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p.x, p.y)).collect();

@@ -202,6 +202,15 @@ pub fn schedule(
 mod tests {
     use super::*;
 
+    /// The per-slot SINR targets of target `i`, summed over the hover.
+    fn requirement_given(s: &[Vec<ScheduledTarget>], i: usize) -> f64 {
+        s.iter()
+            .flatten()
+            .filter(|x| x.index == i)
+            .map(|x| x.sinr)
+            .sum()
+    }
+
     #[test]
     fn equidistant_targets_are_time_shared() {
         // Four targets 80 m from the hover point: identical steering vectors (SPEC.md 7).
@@ -226,12 +235,7 @@ mod tests {
             assert!(slot.len() <= 1, "no two equidistant targets share a slot");
         }
         for i in 0..4 {
-            let total: f64 = s
-                .iter()
-                .flatten()
-                .filter(|x| x.index == i)
-                .map(|x| x.sinr)
-                .sum();
+            let total = requirement_given(&s, i);
             assert!(
                 (total - 15.85).abs() < 1e-9,
                 "target {i} gets its whole requirement"
@@ -240,7 +244,7 @@ mod tests {
     }
 
     #[test]
-    fn separable_targets_share_every_slot() {
+    fn separable_targets_may_share_a_slot() {
         let p = Params::default();
         let q = Vector2::new(0.0, 0.0);
         let t = vec![
@@ -252,13 +256,7 @@ mod tests {
         // One group: both may share a slot; each gets its whole requirement, cheapest slots first.
         assert!(s.iter().any(|slot| slot.len() == 2));
         for i in 0..2 {
-            let total: f64 = s
-                .iter()
-                .flatten()
-                .filter(|x| x.index == i)
-                .map(|x| x.sinr)
-                .sum();
-            assert!((total - 8.0).abs() < 1e-9);
+            assert!((requirement_given(&s, i) - 8.0).abs() < 1e-9);
         }
     }
 }
