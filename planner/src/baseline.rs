@@ -12,6 +12,9 @@ use std::time::Instant;
 
 /// Plans a scenario with any method.
 pub fn plan_method(scenario: &Scenario, method: Method) -> Result<Mission, PlanError> {
+    if method == Method::Proposed {
+        return crate::mission::plan(scenario);
+    }
     let t0 = Instant::now();
     let options = HoverOptions {
         method,

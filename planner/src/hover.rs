@@ -8,6 +8,7 @@ pub mod mtz;
 pub mod order;
 pub mod plan;
 pub mod refine;
+pub mod select;
 pub mod standoff;
 
 pub use plan::{HoverPlan, HoverPoint, plan_hover};

@@ -3,7 +3,7 @@
 
 use crate::conic::SolveError;
 use crate::hover::HoverPlan;
-use crate::hover::plan::{HoverOptions, plan_hover_with};
+use crate::hover::plan::HoverOptions;
 use crate::hover::refine::RefineError;
 use crate::plan::{Beam, EnergySplit, Method, Mode, Plan, Slot};
 use crate::sca::ScaReport;
@@ -68,6 +68,17 @@ pub enum PlanError {
         /// Slots added.
         extra: usize,
     },
+    /// A candidate's stages were stopped once its energy passed a cheaper complete plan's
+    /// (see [`plan`]); never returned by [`plan_stages`] without a cap.
+    #[error("stage {stage}: abandoned at {energy_kj:.2} kJ, above a cheaper plan's {cap_kj:.2} kJ")]
+    Abandoned {
+        /// Stage index.
+        stage: usize,
+        /// Energy spent by then, counting the hover being lengthened (kJ).
+        energy_kj: f64,
+        /// The cheaper plan's energy (kJ).
+        cap_kj: f64,
+    },
 }
 
 /// What one stage's solvers did.
@@ -100,15 +111,121 @@ pub struct Mission {
     pub hover: HoverPlan,
     /// Per-stage solver reports.
     pub stages: Vec<StageReport>,
+    /// The candidate hover plans the proposed method compared (empty for the baselines).
+    pub candidates: Vec<CandidateReport>,
 }
 
-/// Plans a scenario with the paper's method.
+/// One candidate of [`plan`] and what became of it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CandidateReport {
+    /// What the candidate is.
+    pub label: String,
+    /// Hover points.
+    pub hover_points: usize,
+    /// P3's estimate χ_Δ (kJ).
+    pub estimate_kj: f64,
+    /// The complete plan's energy (kJ), or `None` when its stages failed.
+    pub energy_kj: Option<f64>,
+    /// The stage error, if any.
+    pub error: Option<String>,
+    /// Whether this candidate's plan was kept.
+    pub chosen: bool,
+}
+
+/// Plans a scenario with the paper's method: the stages of every candidate hover plan
+/// ([`crate::hover::select`]) are optimized (in parallel) and the complete plan of least energy
+/// is kept; the others are reported in [`Mission::candidates`].
 pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
-    let hover = plan_hover_with(scenario, &scenario.current, &HoverOptions::default())?;
-    let mut mission = plan_stages(scenario, &scenario.current, Method::Proposed, hover)?;
+    let list =
+        crate::hover::select::candidates(scenario, &scenario.current, &HoverOptions::default())?;
+    // In the candidates' order (the held ones first: their estimates are the most reliable),
+    // each under the cap of the cheapest complete plan so far.
+    let mut results: Vec<Result<Mission, PlanError>> = Vec::with_capacity(list.len());
+    let mut cap: Option<f64> = None;
+    for c in &list {
+        let r = match cap {
+            Some(cap_j) if c.hover.estimated_energy_j >= cap_j => Err(PlanError::Abandoned {
+                stage: 0,
+                energy_kj: c.hover.estimated_energy_j / 1e3,
+                cap_kj: cap_j / 1e3,
+            }),
+            _ => plan_stages_capped(
+                scenario,
+                &scenario.current,
+                Method::Proposed,
+                c.hover.clone(),
+                cap,
+            ),
+        };
+        if let Ok(m) = &r {
+            let j = m.plan.energy_kj.total * 1e3;
+            cap = Some(cap.map_or(j, |c: f64| c.min(j)));
+        }
+        results.push(r);
+    }
+    let best = results
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.as_ref().ok().map(|m| (i, m.plan.energy_kj.total)))
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+        .map(|(i, _)| i);
+    let reports: Vec<CandidateReport> = list
+        .iter()
+        .zip(&results)
+        .enumerate()
+        .map(|(i, (c, r))| CandidateReport {
+            label: c.label.clone(),
+            hover_points: c.hover.points.len(),
+            estimate_kj: c.hover.estimated_energy_j / 1e3,
+            energy_kj: r.as_ref().ok().map(|m| m.plan.energy_kj.total),
+            error: r.as_ref().err().map(|e| e.to_string()),
+            chosen: Some(i) == best,
+        })
+        .collect();
+    let Some(best) = best else {
+        let first = results
+            .into_iter()
+            .find_map(|r| r.err())
+            .expect("no plan means an error");
+        return Err(first);
+    };
+    let mut mission = results
+        .into_iter()
+        .nth(best)
+        .expect("index in range")
+        .expect("chosen is Ok");
+    mission.candidates = reports;
     mission.plan.solve_ms.total = t0.elapsed().as_secs_f64() * 1e3;
+    mission.plan.solve_ms.stages = mission.plan.solve_ms.total
+        - mission.plan.solve_ms.cluster
+        - mission.plan.solve_ms.order
+        - mission.plan.solve_ms.refine;
     Ok(mission)
+}
+
+/// A lower bound (J) on the energy of everything after flying stage `e`: the UAV's propulsion
+/// over the planned hover slots (at hover power) and over the straight legs between the
+/// remaining points (at the least energy per metre, `min_v P(v)/v`).
+fn remaining_bound(scenario: &Scenario, hover: &HoverPlan, e: usize) -> f64 {
+    let p = &scenario.params;
+    let per_metre = (1..=400)
+        .map(|i| {
+            let v = p.v_uav_max * i as f64 / 400.0;
+            uav_propulsion_power(p, v) / v
+        })
+        .fold(f64::INFINITY, f64::min);
+    let hovers: f64 = hover.points[e.min(hover.points.len())..]
+        .iter()
+        .map(|h| h.hover_slots as f64 * p.slot * p.hover_power())
+        .sum();
+    let mut path: Vec<Vector2<f64>> = hover.points[e.min(hover.points.len())..]
+        .iter()
+        .map(|h| h.position)
+        .collect();
+    path.push(scenario.end);
+    let legs: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    hovers + legs * per_metre
 }
 
 /// Pushes the slots of a flying stage.
@@ -159,7 +276,19 @@ pub fn plan_stages(
     scenario: &Scenario,
     current: &dyn CurrentField,
     method: Method,
+    hover: HoverPlan,
+) -> Result<Mission, PlanError> {
+    plan_stages_capped(scenario, current, method, hover, None)
+}
+
+/// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
+/// planned so far (with the hover being lengthened at hover power) exceeds `cap_j` (J).
+pub fn plan_stages_capped(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    method: Method,
     mut hover: HoverPlan,
+    cap_j: Option<f64>,
 ) -> Result<Mission, PlanError> {
     let p = &scenario.params;
     let t_stages = Instant::now();
@@ -198,6 +327,19 @@ pub fn plan_stages(
             })?;
         let first_n = slots.len();
         flying_slots(scenario, current, e, &sol, first_n, &mut slots);
+        let spent: f64 = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
+            + remaining_bound(scenario, &hover, e);
+        let over = |stage: usize, energy_j: f64| match cap_j {
+            Some(cap) if energy_j > cap => Some(PlanError::Abandoned {
+                stage,
+                energy_kj: energy_j / 1e3,
+                cap_kj: cap / 1e3,
+            }),
+            _ => None,
+        };
+        if let Some(err) = over(e, spent) {
+            return Err(err);
+        }
         reports.push(StageReport {
             stage: e,
             mode: Mode::Flying,
@@ -226,6 +368,10 @@ pub fn plan_stages(
             ..p.clone()
         };
         let solution = loop {
+            let lengthened = extra as f64 * p.slot * p.hover_power();
+            if let Some(err) = over(e, spent + lengthened) {
+                return Err(err);
+            }
             let stage = HoverStage {
                 params: &hover_params,
                 current,
@@ -303,5 +449,6 @@ pub fn plan_stages(
         plan,
         hover,
         stages: reports,
+        candidates: Vec::new(),
     })
 }

@@ -49,7 +49,7 @@ pub struct MpcOptions {
 impl Default for MpcOptions {
     fn default() -> Self {
         Self {
-            link_margin_db: 1.0,
+            link_margin_db: 0.5,
             sensing_margin: 1.03,
             usv_tolerance: 1.5,
             hover_trust: 0.5,

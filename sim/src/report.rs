@@ -147,6 +147,25 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
             "recovery: {extra} hover slots added where P6 could not meet p_max in the planned hover (SPEC.md 7)"
         );
     }
+    if !m.candidates.is_empty() {
+        let _ = writeln!(
+            out,
+            "candidates (hover plans whose stages were all optimized; the cheapest is kept):"
+        );
+        for c in &m.candidates {
+            let result = match (&c.energy_kj, &c.error) {
+                (Some(e), _) => format!("{e:8.2} kJ"),
+                (None, Some(err)) => format!("failed: {err}"),
+                (None, None) => String::new(),
+            };
+            let mark = if c.chosen { "*" } else { " " };
+            let _ = writeln!(
+                out,
+                "  {mark} {:<58} E = {:>3}  P3 {:7.2} kJ  plan {result}",
+                c.label, c.hover_points, c.estimate_kj
+            );
+        }
+    }
     let t = &p.solve_ms;
     let _ = writeln!(
         out,

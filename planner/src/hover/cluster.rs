@@ -75,33 +75,61 @@ pub fn reach(params: &Params, n: usize) -> Option<f64> {
     sensing_reach(params, n)
 }
 
-/// Runs Algorithm 1 on `targets`.
+/// Runs Algorithm 1 on `targets`: the least cluster count from `E_in = ⌈K/Z⌉` up whose clusters
+/// all cover their targets.
 pub fn cluster(params: &Params, targets: &[Vector2<f64>], options: &ClusterOptions) -> Clustering {
     let k = targets.len();
-    let z = params.z_max.max(1);
-    let initial = k.div_ceil(z).max(1);
     let mut rng = SplitMix(options.seed);
-    for e in initial..=k {
-        let mut best: Option<(Vec<usize>, f64)> = None;
-        for _ in 0..options.restarts.max(1) {
-            let assignment = capacitated_kmeans(targets, e, z, options.max_iterations, &mut rng);
-            let centroids = centroids(targets, &assignment, e);
-            if !covered(params, targets, &assignment, &centroids) {
-                continue;
-            }
-            let spread = spread(targets, &assignment, &centroids);
-            if best.as_ref().is_none_or(|(_, s)| spread < *s - 1e-9) {
-                best = Some((assignment, spread));
-            }
-        }
-        if let Some((assignment, spread)) = best {
-            return build(targets, &assignment, e, initial, spread);
+    for e in initial_count(params, k)..=k {
+        if let Some(c) = cluster_count(params, targets, e, options, &mut rng) {
+            return c;
         }
     }
     // E = K: one target per hover point. Reached only if every restart at E = K failed, which
     // cannot happen for a validated scenario (reach(1) exists); kept total for robustness.
     let assignment: Vec<usize> = (0..k).collect();
-    build(targets, &assignment, k, initial, 0.0)
+    build(targets, &assignment, k, initial_count(params, k), 0.0)
+}
+
+/// `⌈K/Z⌉`, the least cluster count Algorithm 1 starts from.
+pub fn initial_count(params: &Params, k: usize) -> usize {
+    k.div_ceil(params.z_max.max(1)).max(1)
+}
+
+/// Algorithm 1 with `E_in = e` clusters exactly: the covering clustering of least spread over
+/// the restarts, or `None` when no restart covers every target.
+pub fn cluster_with_count(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    e: usize,
+    options: &ClusterOptions,
+) -> Option<Clustering> {
+    let mut rng = SplitMix(options.seed ^ (e as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    cluster_count(params, targets, e, options, &mut rng)
+}
+
+fn cluster_count(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    e: usize,
+    options: &ClusterOptions,
+    rng: &mut SplitMix,
+) -> Option<Clustering> {
+    let z = params.z_max.max(1);
+    let mut best: Option<(Vec<usize>, f64)> = None;
+    for _ in 0..options.restarts.max(1) {
+        let assignment = capacitated_kmeans(targets, e, z, options.max_iterations, rng);
+        let centroids = centroids(targets, &assignment, e);
+        if !covered(params, targets, &assignment, &centroids) {
+            continue;
+        }
+        let spread = spread(targets, &assignment, &centroids);
+        if best.as_ref().is_none_or(|(_, s)| spread < *s - 1e-9) {
+            best = Some((assignment, spread));
+        }
+    }
+    let initial = initial_count(params, targets.len());
+    best.map(|(assignment, spread)| build(targets, &assignment, e, initial, spread))
 }
 
 fn build(

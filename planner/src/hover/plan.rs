@@ -4,8 +4,8 @@
 use super::cluster::{ClusterOptions, Clustering, cluster};
 use super::order::{Order, OrderOptions, order};
 use super::refine::{
-    RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine, separated_start,
-    separations_for,
+    MAX_ITERATIONS, RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine_capped,
+    separated_start, separations_for,
 };
 use super::standoff::standoff_radius;
 use models::channel::at_altitude;
@@ -112,24 +112,166 @@ pub fn plan_hover(scenario: &Scenario, options: &HoverOptions) -> Result<HoverPl
     plan_hover_with(scenario, &scenario.current, options)
 }
 
-/// As [`plan_hover`], with an explicit current model.
+/// As [`plan_hover`], with an explicit current model. The proposed method chooses Algorithm 1's
+/// `E_in` and the order among candidates by estimated energy ([`super::select`]); the
+/// baselines take their fixed clustering.
 pub fn plan_hover_with(
     scenario: &Scenario,
     current: &dyn CurrentField,
     options: &HoverOptions,
 ) -> Result<HoverPlan, RefineError> {
     use crate::plan::Method;
-    let p = &scenario.params;
     let t0 = Instant::now();
-    let clustering = match options.method {
+    match options.method {
+        Method::Proposed => super::select::select(scenario, current, options),
         // One hover point straight above every target (sensing distance H).
-        Method::SequentialAccess => crate::baseline::sequential_access::one_per_target(scenario),
-        Method::Proposed | Method::LeaderFollower => {
-            cluster(p, &scenario.targets, &options.cluster)
+        Method::SequentialAccess => {
+            let clustering = crate::baseline::sequential_access::one_per_target(scenario);
+            let prepared = prepare(scenario, current, options, clustering, false, t0);
+            finish(scenario, current, options, prepared)
         }
-    };
+        Method::LeaderFollower => {
+            let clustering = cluster(&scenario.params, &scenario.targets, &options.cluster);
+            let prepared = prepare(scenario, current, options, clustering, false, t0);
+            finish(scenario, current, options, prepared)
+        }
+    }
+}
+
+/// A clustering in visiting order with everything P3 needs, before P3 runs.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    clustering: Clustering,
+    ord: Order,
+    separation: Vec<Option<f64>>,
+    start_hover: Vec<Vector2<f64>>,
+    standoff: Vec<f64>,
+    /// Cluster indices in visiting order.
+    visiting: Vec<usize>,
+    /// Keep the hover points at their starts (P3 only allocates time and places the USV).
+    hold: bool,
+    t0: Instant,
+    t1: Instant,
+    t2: Instant,
+}
+
+impl Prepared {
+    /// The same candidate with the hover points held at their starts.
+    pub fn held(mut self) -> Self {
+        self.hold = true;
+        self
+    }
+
+    /// Whether the hover points are held at their starts.
+    pub fn is_held(&self) -> bool {
+        self.hold
+    }
+
+    /// Clusters (hover points).
+    pub fn hover_points(&self) -> usize {
+        self.visiting.len()
+    }
+
+    /// The visiting sequence of the order (node indices).
+    pub fn sequence(&self) -> &[usize] {
+        &self.ord.sequence
+    }
+
+    /// The target sets of the hover points in visiting order.
+    pub fn visiting_targets(&self) -> Vec<Vec<usize>> {
+        self.visiting
+            .iter()
+            .map(|&c| self.clustering.clusters[c].targets.clone())
+            .collect()
+    }
+
+    /// Hover points where the USV waits under the UAV.
+    pub fn separation_used(&self) -> usize {
+        self.separation.iter().filter(|s| s.is_some()).count()
+    }
+}
+
+/// P3's input for a prepared clustering.
+fn refine_input<'a>(
+    scenario: &'a Scenario,
+    current: &'a dyn CurrentField,
+    options: &HoverOptions,
+    prepared: &'a Prepared,
+) -> RefineInput<'a> {
+    let visiting: Vec<_> = prepared
+        .visiting
+        .iter()
+        .map(|&c| &prepared.clustering.clusters[c])
+        .collect();
+    RefineInput {
+        params: &scenario.params,
+        current,
+        obstacles: &scenario.obstacles,
+        targets: &scenario.targets,
+        start: scenario.start,
+        end: scenario.end,
+        clusters: visiting,
+        order_options: options.order,
+        standoff: prepared.standoff.clone(),
+        separation: prepared.separation.clone(),
+        start_hover: prepared.start_hover.clone(),
+        // The baselines' UAV paths are given: above the targets, or at the centroids.
+        fixed_hover: options.method != crate::plan::Method::Proposed || prepared.hold,
+    }
+}
+
+/// Stand-off radii (m) of the hover points `points` with hover times `times`; zero where the
+/// USV waits under the UAV (a separation is set).
+fn standoff_radii(
+    scenario: &Scenario,
+    prepared: &Prepared,
+    points: &[Vector2<f64>],
+    times: &[f64],
+) -> Vec<f64> {
+    let p = &scenario.params;
+    prepared
+        .visiting
+        .iter()
+        .enumerate()
+        .map(|(e, &c)| {
+            if prepared.separation[e].is_some() {
+                return 0.0;
+            }
+            let prev = if e == 0 {
+                scenario.start
+            } else {
+                points[e - 1]
+            };
+            let d = points[e] - prev;
+            let dir = if d.norm() > 1e-9 {
+                d / d.norm()
+            } else {
+                Vector2::new(1.0, 0.0)
+            };
+            let targets: Vec<Vector2<f64>> = prepared.clustering.clusters[c]
+                .targets
+                .iter()
+                .map(|&k| scenario.targets[k])
+                .collect();
+            standoff_radius(p, &points[e], &targets, times[e], &(-dir))
+        })
+        .collect()
+}
+
+/// Orders a clustering (Bi-TSPN with `options.order`) and sets up P3's start: where `separate`
+/// and the targets allow it, the UAV hovers at least [`super::refine::SEPARATION`] from each
+/// target with the USV under it; otherwise the USV keeps a stand-off radius (see `standoff`).
+pub fn prepare(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    clustering: Clustering,
+    separate: bool,
+    t0: Instant,
+) -> Prepared {
+    let p = &scenario.params;
     let mut order_options = options.order;
-    if options.method == Method::LeaderFollower {
+    if options.method == crate::plan::Method::LeaderFollower {
         // The UAV's TSPN alone: no USV term, no current.
         order_options.usv_weight = 0.0;
     }
@@ -144,39 +286,15 @@ pub fn plan_hover_with(
         &order_options,
     );
     let t2 = Instant::now();
-    let visiting: Vec<_> = ord.sequence[1..ord.sequence.len() - 1]
+    let visiting: Vec<usize> = ord.sequence[1..ord.sequence.len() - 1]
         .iter()
-        .map(|&node| &clustering.clusters[node - 1])
+        .map(|&node| node - 1)
         .collect();
-    // Stand-off radii at the centroids, then once more at the refined hover points.
-    let standoff_at = |points: &[Vector2<f64>], times: &[f64]| -> Vec<f64> {
-        visiting
-            .iter()
-            .enumerate()
-            .map(|(e, c)| {
-                let prev = if e == 0 {
-                    scenario.start
-                } else {
-                    points[e - 1]
-                };
-                let d = points[e] - prev;
-                let dir = if d.norm() > 1e-9 {
-                    d / d.norm()
-                } else {
-                    Vector2::new(1.0, 0.0)
-                };
-                let targets: Vec<Vector2<f64>> =
-                    c.targets.iter().map(|&k| scenario.targets[k]).collect();
-                standoff_radius(p, &points[e], &targets, times[e], &(-dir))
-            })
-            .collect()
-    };
-    // Where the targets allow it, hover at least SEPARATION from each of them with the USV
-    // under the UAV; otherwise keep the USV at a stand-off radius (see `standoff`).
-    let centroids_in_order: Vec<Vector2<f64>> = visiting.iter().map(|c| c.centroid).collect();
+    let centroids_in_order: Vec<Vector2<f64>> = visiting.iter().map(|&c| centroids[c]).collect();
     let mut separation = Vec::with_capacity(visiting.len());
     let mut start_hover = Vec::with_capacity(visiting.len());
-    for (e, c) in visiting.iter().enumerate() {
+    for (e, &ci) in visiting.iter().enumerate() {
+        let c = &clustering.clusters[ci];
         let targets: Vec<Vector2<f64>> = c.targets.iter().map(|&k| scenario.targets[k]).collect();
         let prev = if e == 0 {
             scenario.start
@@ -188,7 +306,7 @@ pub fn plan_hover_with(
             .copied()
             .unwrap_or(scenario.end);
         let reach = super::cluster::reach(p, c.targets.len()).unwrap_or(0.0);
-        let candidates = if options.method == Method::Proposed {
+        let candidates = if separate {
             separations_for(reach)
         } else {
             Vec::new()
@@ -207,41 +325,58 @@ pub fn plan_hover_with(
             }
         }
     }
-    let mut input = RefineInput {
-        params: p,
-        current,
-        obstacles: &scenario.obstacles,
-        targets: &scenario.targets,
-        start: scenario.start,
-        end: scenario.end,
-        clusters: visiting.clone(),
-        order_options: options.order,
-        standoff: vec![0.0; visiting.len()],
-        separation: separation.clone(),
-        start_hover: start_hover.clone(),
-        // The baselines' UAV paths are given: above the targets, or at the centroids.
-        fixed_hover: options.method != Method::Proposed,
+    let mut prepared = Prepared {
+        clustering,
+        ord,
+        separation,
+        start_hover,
+        standoff: Vec::new(),
+        visiting,
+        hold: false,
+        t0,
+        t1,
+        t2,
     };
-    let times: Vec<f64> = (0..visiting.len())
-        .map(|e| input.required_hover_time(e, &start_hover[e]))
-        .collect();
-    let standoff_for = |points: &[Vector2<f64>], times: &[f64]| -> Vec<f64> {
-        standoff_at(points, times)
-            .into_iter()
-            .zip(&separation)
-            .map(|(r, sep)| if sep.is_some() { 0.0 } else { r })
+    prepared.standoff = vec![0.0; prepared.visiting.len()];
+    let times: Vec<f64> = {
+        let input = refine_input(scenario, current, options, &prepared);
+        (0..prepared.visiting.len())
+            .map(|e| input.required_hover_time(e, &prepared.start_hover[e]))
             .collect()
     };
-    input.standoff = standoff_for(&start_hover, &times);
-    let (mut refined, mut report) = refine(&input)?;
-    let again = standoff_for(&refined.hover, &refined.hover_time);
+    prepared.standoff = standoff_radii(scenario, &prepared, &prepared.start_hover, &times);
+    prepared
+}
+
+/// Runs P3 on a prepared clustering and rounds the durations to whole slots.
+pub fn finish(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    prepared: Prepared,
+) -> Result<HoverPlan, RefineError> {
+    finish_capped(scenario, current, options, prepared, MAX_ITERATIONS)
+}
+
+/// [`finish`] with at most `max_iterations` SCA iterations per P3 run.
+pub fn finish_capped(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    mut prepared: Prepared,
+    max_iterations: usize,
+) -> Result<HoverPlan, RefineError> {
+    let p = &scenario.params;
+    let refine = |input: &RefineInput<'_>| refine_capped(input, max_iterations);
+    let (mut refined, mut report) = refine(&refine_input(scenario, current, options, &prepared))?;
+    let again = standoff_radii(scenario, &prepared, &refined.hover, &refined.hover_time);
     if again
         .iter()
-        .zip(&input.standoff)
+        .zip(&prepared.standoff)
         .any(|(a, b)| (a - b).abs() > STANDOFF_BAND)
     {
-        input.standoff = again;
-        (refined, report) = refine(&input)?;
+        prepared.standoff = again;
+        (refined, report) = refine(&refine_input(scenario, current, options, &prepared))?;
     }
     let t3 = Instant::now();
     let flying_slots: Vec<usize> = refined
@@ -249,32 +384,36 @@ pub fn plan_hover_with(
         .iter()
         .map(|&t| slots(t, p.slot))
         .collect();
-    let points: Vec<HoverPoint> = visiting
+    let points: Vec<HoverPoint> = prepared
+        .visiting
         .iter()
         .enumerate()
-        .map(|(e, c)| HoverPoint {
-            position: refined.hover[e],
-            centroid: c.centroid,
-            targets: c.targets.clone(),
-            hover_slots: {
-                let q = at_altitude(p, &refined.hover[e]);
-                let n_targets = c.targets.len() as f64;
-                let least = c
-                    .targets
-                    .iter()
-                    .map(|&k| {
-                        let d = distance(&q, &scenario.targets[k]);
-                        p.gamma_s_total() / mrt_sensing_snr(p, p.p_sense / n_targets, d)
-                    })
-                    .fold(1.0, f64::max);
-                let mut n = slots(refined.hover_time[e], p.slot);
-                while (n as f64) < least * (1.0 - 1e-9) {
-                    n += 1;
-                }
-                n
-            },
-            usv_arrive: refined.usv_arrive[e],
-            usv_leave: refined.usv_leave[e],
+        .map(|(e, &ci)| {
+            let c = &prepared.clustering.clusters[ci];
+            HoverPoint {
+                position: refined.hover[e],
+                centroid: c.centroid,
+                targets: c.targets.clone(),
+                hover_slots: {
+                    let q = at_altitude(p, &refined.hover[e]);
+                    let n_targets = c.targets.len() as f64;
+                    let least = c
+                        .targets
+                        .iter()
+                        .map(|&k| {
+                            let d = distance(&q, &scenario.targets[k]);
+                            p.gamma_s_total() / mrt_sensing_snr(p, p.p_sense / n_targets, d)
+                        })
+                        .fold(1.0, f64::max);
+                    let mut n = slots(refined.hover_time[e], p.slot);
+                    while (n as f64) < least * (1.0 - 1e-9) {
+                        n += 1;
+                    }
+                    n
+                },
+                usv_arrive: refined.usv_arrive[e],
+                usv_leave: refined.usv_leave[e],
+            }
         })
         .collect();
     let rounded = Refined {
@@ -285,26 +424,23 @@ pub fn plan_hover_with(
             .collect(),
         ..refined.clone()
     };
-    let estimated_energy_j = input.energy(&rounded);
-    let standoff = input.standoff.clone();
-    drop(input);
-    drop(visiting);
+    let estimated_energy_j = refine_input(scenario, current, options, &prepared).energy(&rounded);
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
     Ok(HoverPlan {
         points,
         flying_slots,
         path_length: refined.path_length.clone(),
         estimated_energy_j,
-        clustering,
-        order: ord,
+        timing_ms: HoverTiming {
+            cluster: ms(prepared.t0, prepared.t1),
+            order: ms(prepared.t1, prepared.t2),
+            refine: ms(prepared.t2, t3),
+        },
+        clustering: prepared.clustering,
+        order: prepared.ord,
         refined,
         refine: report,
-        standoff,
-        timing_ms: HoverTiming {
-            cluster: ms(t0, t1),
-            order: ms(t1, t2),
-            refine: ms(t2, t3),
-        },
+        standoff: prepared.standoff,
     })
 }
 

@@ -605,11 +605,19 @@ fn blend(a: &Refined, b: &Refined, lambda: f64) -> Refined {
 
 /// Runs the SCA of P3 from [`initial_point`].
 pub fn refine(input: &RefineInput<'_>) -> Result<(Refined, RefineReport), RefineError> {
+    refine_capped(input, MAX_ITERATIONS)
+}
+
+/// [`refine`] with at most `max_iterations` SCA iterations (a quick look at a candidate).
+pub fn refine_capped(
+    input: &RefineInput<'_>,
+    max_iterations: usize,
+) -> Result<(Refined, RefineReport), RefineError> {
     let x0 = initial_point(input)?;
     crate::sca::run(
         x0,
         input.params.epsilon,
-        MAX_ITERATIONS,
+        max_iterations,
         |x| input.energy(x),
         |x, _| {
             let (problem, vars) = subproblem(input, x);

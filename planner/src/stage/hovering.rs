@@ -243,32 +243,42 @@ impl HoverStage<'_> {
             .collect()
     }
 
+    /// The budget excess (W, worst slot) of P6 on the better starting USV path, without the
+    /// alternation: a quick, pessimistic check of whether the hover is long enough (P7 can only
+    /// lower it).
+    pub fn probe_excess(&self) -> Result<f64, HoverError> {
+        let (_, _, eval) = self.best_start()?;
+        Ok(eval.beams.iter().map(|b| b.excess).fold(0.0, f64::max))
+    }
+
+    /// The better of the polar arc and the straight line (a USV that crosses the hover point on
+    /// its way is better off sailing straight), with its schedule and evaluation.
+    fn best_start(&self) -> Result<Start, HoverError> {
+        let arc = self.initial_path();
+        let n = self.slots;
+        let line: Vec<Vector2<f64>> = (0..=n)
+            .map(|i| self.usv_from + (self.usv_to - self.usv_from) * (i as f64 / n as f64))
+            .collect();
+        let mut best: Option<Start> = None;
+        for path in [arc, line] {
+            let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+            let eval = self.evaluate(&path, &plan)?;
+            if best.as_ref().is_none_or(|b| eval.objective < b.2.objective) {
+                best = Some((path, plan, eval));
+            }
+        }
+        Ok(best.expect("two candidates"))
+    }
+
     /// Solves P5 from the polar USV path (or `initial`, `slots + 1` points).
     pub fn solve(&self, initial: Option<Vec<Vector2<f64>>>) -> Result<HoverSolution, HoverError> {
-        // Start from the better of the polar arc and the straight line (a USV that crosses the
-        // hover point on its way is better off sailing straight).
         let (path, plan, first) = match initial {
             Some(path) => {
                 let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
                 let first = self.evaluate(&path, &plan)?;
                 (path, plan, first)
             }
-            None => {
-                let arc = self.initial_path();
-                let n = self.slots;
-                let line: Vec<Vector2<f64>> = (0..=n)
-                    .map(|i| self.usv_from + (self.usv_to - self.usv_from) * (i as f64 / n as f64))
-                    .collect();
-                let mut best: Option<Start> = None;
-                for path in [arc, line] {
-                    let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
-                    let eval = self.evaluate(&path, &plan)?;
-                    if best.as_ref().is_none_or(|b| eval.objective < b.2.objective) {
-                        best = Some((path, plan, eval));
-                    }
-                }
-                best.expect("two candidates")
-            }
+            None => self.best_start()?,
         };
         let feasibility_phase = first.beams.iter().any(|b| b.excess > 1e-9);
         let mut run = self.alternate(path, &plan)?;

@@ -1,0 +1,222 @@
+//! The proposed method's candidate hover plans. Algorithm 1 takes its cluster count `E_in` as
+//! an input (the paper's Section III-B-1 starts from a given `E_in` and raises it until every
+//! target is covered, up to the worst case `E_in = K`, where the UAV hovers above every target),
+//! and the Bi-TSPN's USV term models the USV's path only roughly. Which choice is cheapest
+//! depends on the scenario: under SPEC.md's model a big cluster needs a long hover (the sensing
+//! SNR falls as `d⁴`, the targets share `p_s`, and P6's interference lengthens the hover beyond
+//! P3's estimate, SPEC.md section 7), so many small clusters can beat few large ones. The
+//! candidates, each refined by P3:
+//!
+//! 1. Algorithm 1's least covering `E_in`, ordered by the paper's Bi-TSPN cost;
+//! 2. the same clusters ordered by the UAV's energy alone (eq. (cost) without its USV term);
+//! 3. `E_in = K`, held above every target (P3 refining these hover points moves them where
+//!    P6's interference costs far more than P3 predicts, so they are not refined);
+//! 4. Algorithm 1's clusters held at their centroids (P3 only allocates time): P3's hover model
+//!    ignores interference, so a refined hover point can cost more in P6 than it saves in
+//!    flight;
+//! 5. the `E_in` in between (at most [`MAX_COUNTS`] screened) whose P3 estimate after
+//!    [`SCREEN_ITERATIONS`] SCA iteration is least, with the USV at a stand-off.
+//!
+//! [`crate::mission::plan`] plans the candidates' stages, held ones first, each abandoned once it
+//! costs more than a cheaper complete plan, and keeps the cheapest.
+
+use super::cluster::{cluster, cluster_with_count, initial_count};
+use super::plan::{HoverOptions, HoverPlan, Prepared, finish, finish_capped, prepare};
+use super::refine::RefineError;
+use models::{CurrentField, Scenario};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Most cluster counts screened.
+pub const MAX_COUNTS: usize = 12;
+
+/// SCA iterations of P3 in the screen.
+pub const SCREEN_ITERATIONS: usize = 1;
+
+/// Cluster counts screened for `k` targets from `first`: all when few, else evenly spread.
+pub fn counts(first: usize, k: usize) -> Vec<usize> {
+    let first = first.min(k).max(1);
+    let span = k - first;
+    if span < MAX_COUNTS {
+        return (first..=k).collect();
+    }
+    let mut out: Vec<usize> = (0..MAX_COUNTS)
+        .map(|i| first + (span * i + (MAX_COUNTS - 1) / 2) / (MAX_COUNTS - 1))
+        .collect();
+    out.dedup();
+    out
+}
+
+/// A candidate hover plan and how it was made.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// What the candidate is, for reports.
+    pub label: String,
+    /// Its hover plan (P3 converged).
+    pub hover: HoverPlan,
+    /// Whether its hover points were held at their starts.
+    pub held: bool,
+}
+
+/// The candidates of the proposed method (see the module documentation), P3 refined, in a
+/// fixed order; duplicates (same clusters, order and USV placement) removed.
+pub fn candidates(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+) -> Result<Vec<Candidate>, RefineError> {
+    let p = &scenario.params;
+    let k = scenario.targets.len();
+    let t0 = Instant::now();
+    let first = initial_count(p, k);
+    let paper = cluster(p, &scenario.targets, &options.cluster);
+    let with_weight = |w: f64| {
+        let mut o = *options;
+        o.order.usv_weight = w;
+        o
+    };
+    let (bi, uav) = (with_weight(1.0), with_weight(0.0));
+    let singles = crate::baseline::sequential_access::one_per_target(scenario);
+    let mut list: Vec<(String, Prepared, HoverOptions)> = vec![
+        (
+            format!("Algorithm 1 (E = {}), Bi-TSPN order", paper.clusters.len()),
+            prepare(scenario, current, &bi, paper.clone(), true, t0),
+            bi,
+        ),
+        (
+            format!(
+                "Algorithm 1 (E = {}), UAV-energy order",
+                paper.clusters.len()
+            ),
+            prepare(scenario, current, &uav, paper.clone(), true, t0),
+            uav,
+        ),
+        (
+            format!("E_in = K = {k}, above every target (held)"),
+            prepare(scenario, current, &bi, singles, false, t0).held(),
+            bi,
+        ),
+        (
+            format!(
+                "Algorithm 1 (E = {}), Bi-TSPN order, at the centroids (held)",
+                paper.clusters.len()
+            ),
+            prepare(scenario, current, &bi, paper.clone(), false, t0).held(),
+            bi,
+        ),
+    ];
+    // The cluster count with the USV at a stand-off that screens best, between the two ends.
+    let middle: Vec<Prepared> = counts(first + 1, k.saturating_sub(1).max(first + 1))
+        .into_par_iter()
+        .filter(|&e| e > paper.clusters.len() && e < k)
+        .filter_map(|e| cluster_with_count(p, &scenario.targets, e, &options.cluster))
+        .map(|c| prepare(scenario, current, &bi, c, false, t0))
+        .collect();
+    let screened: Vec<Option<f64>> = middle
+        .par_iter()
+        .map(|pr| {
+            finish_capped(scenario, current, &bi, pr.clone(), SCREEN_ITERATIONS)
+                .ok()
+                .map(|h| h.estimated_energy_j)
+        })
+        .collect();
+    if let Some((i, _)) = screened
+        .iter()
+        .enumerate()
+        .filter_map(|(i, j)| j.map(|j| (i, j)))
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+    {
+        let pr = middle[i].clone();
+        list.push((
+            format!("E_in = {}, USV at a stand-off", pr.hover_points()),
+            pr,
+            bi,
+        ));
+    }
+    // Held candidates first (their estimates are the most reliable), then in the order above.
+    list.sort_by_key(|(_, pr, _)| !pr.is_held());
+    let mut seen: Vec<(Vec<Vec<usize>>, bool, bool)> = Vec::new();
+    list.retain(|(_, pr, _)| {
+        let key = (
+            pr.visiting_targets(),
+            pr.separation_used() > 0,
+            pr.is_held(),
+        );
+        let fresh = !seen.contains(&key);
+        seen.push(key);
+        fresh
+    });
+    let t1 = Instant::now();
+    let finished: Vec<Result<Candidate, RefineError>> = list
+        .into_par_iter()
+        .map(|(label, pr, o)| {
+            let held = pr.is_held();
+            finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held })
+        })
+        .collect();
+    let t2 = Instant::now();
+    let mut out = Vec::new();
+    let mut first_error = None;
+    for r in finished {
+        match r {
+            Ok(mut c) => {
+                let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+                c.hover.timing_ms.cluster = ms(t0, t1);
+                c.hover.timing_ms.order = 0.0;
+                c.hover.timing_ms.refine = ms(t1, t2);
+                out.push(c);
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    // Held candidates first, each group by estimate.
+    out.sort_by(|a, b| {
+        (!a.held).cmp(&!b.held).then(
+            a.hover
+                .estimated_energy_j
+                .total_cmp(&b.hover.estimated_energy_j),
+        )
+    });
+    match (out.is_empty(), first_error) {
+        (true, Some(e)) => Err(e),
+        (true, None) => Err(RefineError::Infeasible("no candidate hover plan".into())),
+        _ => Ok(out),
+    }
+}
+
+/// The candidate of least P3 estimate χ_Δ (hover selection alone; the full planner compares
+/// the candidates' complete plans instead, see [`crate::mission::plan`]).
+pub fn select(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+) -> Result<HoverPlan, RefineError> {
+    let list = candidates(scenario, current, options)?;
+    Ok(list
+        .into_iter()
+        .min_by(|a, b| {
+            a.hover
+                .estimated_energy_j
+                .total_cmp(&b.hover.estimated_energy_j)
+        })
+        .expect("candidates returns at least one")
+        .hover)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_cover_the_range_ends() {
+        assert_eq!(counts(3, 9), (3..=9).collect::<Vec<_>>());
+        assert_eq!(counts(1, 1), vec![1]);
+        let c = counts(8, 56);
+        assert_eq!(c.first(), Some(&8));
+        assert_eq!(c.last(), Some(&56));
+        assert!(c.len() <= MAX_COUNTS);
+        assert!(c.windows(2).all(|w| w[0] < w[1]));
+    }
+}

@@ -1,0 +1,71 @@
+//! The proposed method against the paper's baselines (Section VI) on `paper-default` and on ten
+//! generated layouts of the same generator: every plan verifies, the proposed plan costs less
+//! than leader-follower and never more than sequential access, and on `paper-default` it costs
+//! strictly less than both.
+//!
+//! Sequential access is the hover plan the proposed method's candidates end with when the UAV is
+//! best off above every target (`planner::hover::select`); under SPEC.md's model that happens on
+//! tight layouts, where the two methods then give the same plan (see the README).
+
+use planner::{Method, verify};
+use scenarios::TargetLayout;
+
+/// Total energies (kJ) of the three methods, each verified.
+fn totals(s: &models::Scenario) -> [f64; 3] {
+    Method::ALL.map(|m| {
+        let mission = planner::plan_method(s, m).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        let r = verify(s, &mission.plan);
+        assert!(r.ok(), "{} {}: {:?}", s.name, m.name(), r.margins);
+        r.energy_kj.total
+    })
+}
+
+fn layouts() -> Vec<models::Scenario> {
+    let def = scenarios::builtin("paper-default").unwrap();
+    let mut out = vec![def.scenario.clone()];
+    for seed in 2..12 {
+        let mut s = def.scenario.clone();
+        s.name = format!("paper-default, seed {seed}");
+        s.targets = def.layout.with_seed(seed).generate();
+        assert!(matches!(def.layout, TargetLayout::Gaussian { .. }));
+        out.push(s);
+    }
+    out
+}
+
+#[test]
+fn proposed_beats_leader_follower_and_never_loses_to_sequential_access() {
+    let list = layouts();
+    let (a, b): (Vec<_>, Vec<_>) = list.iter().enumerate().partition(|(i, _)| i % 2 == 0);
+    let run = |part: Vec<(usize, &models::Scenario)>| -> Vec<(usize, [f64; 3])> {
+        part.into_iter().map(|(i, s)| (i, totals(s))).collect()
+    };
+    let (mut results, other) = std::thread::scope(|sc| {
+        let h = sc.spawn(|| run(b));
+        (run(a), h.join().unwrap())
+    });
+    results.extend(other);
+    results.sort_by_key(|r| r.0);
+    let mut strictly_below_sa = 0;
+    for (i, [proposed, sa, lf]) in &results {
+        let name = &list[*i].name;
+        eprintln!("{name}: proposed {proposed:.2}, SA {sa:.2}, LF {lf:.2} kJ");
+        assert!(proposed < lf, "{name}: proposed {proposed} vs LF {lf}");
+        assert!(
+            *proposed <= sa * (1.0 + 1e-9),
+            "{name}: proposed {proposed} vs SA {sa}"
+        );
+        if proposed < &(sa * (1.0 - 1e-6)) {
+            strictly_below_sa += 1;
+        }
+    }
+    let [proposed, sa, lf] = results[0].1;
+    assert!(
+        proposed < sa && proposed < lf,
+        "paper-default: {proposed} {sa} {lf}"
+    );
+    eprintln!(
+        "proposed strictly below sequential access on {strictly_below_sa} of {} layouts",
+        results.len()
+    );
+}
