@@ -30,6 +30,8 @@ pub enum Command {
     Compare(ScenarioArgs),
     /// Monte Carlo robustness study: plan and fly many perturbed runs (see the README).
     MonteCarlo(MonteCarloArgs),
+    /// Parameter studies of the paper's Section VI: write `<study>.csv` and `<study>.svg`.
+    Sweep(SweepArgs),
     /// List the built-in scenarios.
     List,
 }
@@ -62,6 +64,35 @@ pub struct MonteCarloArgs {
     /// Run only every N-th run starting at I (`I/N`, 0 <= I < N), for job arrays.
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
+}
+
+/// Arguments of `sweep`.
+#[derive(Debug, Clone, Args)]
+pub struct SweepArgs {
+    /// The study: `sigma` (energy vs target spread), `z-gamma-s` (energy vs Z for three Γ_s),
+    /// `gamma-c` (energy vs Γ_c for three Γ_s^total), `power` (S&C power over time for
+    /// p_max 20 and 15 W), `wave` (top views, v_max^w = ±3 m/s), `k` (top views, K = 32, 56).
+    #[arg(value_enum, required_unless_present = "all", conflicts_with = "all")]
+    pub study: Option<crate::sweep::Study>,
+    /// Run every study.
+    #[arg(long)]
+    pub all: bool,
+    /// Base scenario: a built-in by name [default: paper-default].
+    #[arg(long, value_name = "NAME", conflicts_with = "scenario_file")]
+    pub scenario: Option<String>,
+    /// Base scenario from a file (TOML).
+    #[arg(long, value_name = "PATH")]
+    pub scenario_file: Option<PathBuf>,
+    /// Target-layout seeds per point of `sigma`, `z-gamma-s` and `gamma-c`
+    /// [default: 5 for sigma, 1 for the others].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub seeds: Option<u32>,
+    /// Worker threads [default: the machine's cores].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "out/sweep")]
+    pub out: PathBuf,
 }
 
 /// `monte-carlo merge`.

@@ -11,6 +11,7 @@ pub mod record;
 pub mod report;
 pub mod run;
 pub mod summary;
+pub mod sweep;
 pub mod world;
 
 use cli::ScenarioArgs;

@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         Some(Command::MonteCarlo(args)) => monte_carlo(&args),
         Some(Command::Run(args)) => run(&args),
         Some(Command::Plan(args)) => plan(&args),
+        Some(Command::Sweep(args)) => sweep(&args),
         None => run(&cli.run),
     }
 }
@@ -144,6 +145,68 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
             report(&s, &out)
         }
         Err(e) => fail(EXIT_FAILED, &e),
+    }
+}
+
+fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
+    use sim::sweep::{Study, SweepError, SweepOptions};
+    let scenario = sim::cli::ScenarioArgs {
+        scenario: match (&args.scenario, &args.scenario_file) {
+            (None, None) => Some("paper-default".into()),
+            (s, _) => s.clone(),
+        },
+        scenario_file: args.scenario_file.clone(),
+        out: None,
+    };
+    let def = match sim::load_scenario(&scenario) {
+        Ok(d) => d,
+        Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
+    };
+    let studies: Vec<Study> = match args.study {
+        Some(s) => vec![s],
+        None => Study::ALL.to_vec(),
+    };
+    let options = SweepOptions {
+        seeds: args.seeds.map(|n| n as usize),
+        jobs: args.jobs.map_or_else(
+            || std::thread::available_parallelism().map_or(1, |n| n.get()),
+            |j| j as usize,
+        ),
+        out: args.out.clone(),
+        progress: true,
+        values: None,
+    };
+    let t = std::time::Instant::now();
+    let results = match sim::sweep::sweep(&studies, &def, &options) {
+        Ok(r) => r,
+        Err(e @ SweepError::BadInput { .. }) => return fail(EXIT_BAD_INPUT, &e.to_string()),
+        Err(e) => return fail(EXIT_FAILED, &e.to_string()),
+    };
+    for r in &results {
+        print!("{}", sim::sweep::table(r));
+    }
+    let names: Vec<&str> = studies.iter().map(|s| s.name()).collect();
+    let names = match names.as_slice() {
+        [one] => one.to_string(),
+        many => format!("{{{}}}", many.join(", ")),
+    };
+    println!(
+        "wrote {}/{names}.{{csv, svg}} in {:.1} s",
+        args.out.display(),
+        t.elapsed().as_secs_f64()
+    );
+    let empty: Vec<&str> = results
+        .iter()
+        .filter(|r| r.failed_points == r.points)
+        .map(|r| r.study.name())
+        .collect();
+    if empty.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        fail(
+            EXIT_FAILED,
+            &format!("every point failed in: {}", empty.join(", ")),
+        )
     }
 }
 

@@ -24,7 +24,7 @@ fn to_err<E: std::fmt::Display>(e: E) -> String {
 }
 
 /// Renders an SVG to a string with `draw`, then writes it atomically.
-fn write_svg(
+pub(crate) fn write_svg(
     path: &Path,
     size: (u32, u32),
     draw: impl FnOnce(DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> Result<(), String>,
@@ -72,6 +72,13 @@ fn square_extent<'t, 'a: 't>(
     scenario: &Scenario,
     tracks: impl Iterator<Item = &'t Track<'a>>,
 ) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
+    square_extent_of(std::iter::once((scenario, tracks.collect::<Vec<_>>())))
+}
+
+/// A square extent (m) around several scenes (scenario and tracks), 20 m margin.
+fn square_extent_of<'s, 't, 'a: 't>(
+    scenes: impl Iterator<Item = (&'s Scenario, Vec<&'t Track<'a>>)>,
+) -> (std::ops::Range<f64>, std::ops::Range<f64>) {
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -84,12 +91,14 @@ fn square_extent<'t, 'a: 't>(
         y0 = y0.min(p.y);
         y1 = y1.max(p.y);
     };
-    scenario.targets.iter().for_each(&mut grow);
-    for t in tracks {
-        t.points.iter().for_each(&mut grow);
+    for (scenario, tracks) in scenes {
+        scenario.targets.iter().for_each(&mut grow);
+        for t in tracks {
+            t.points.iter().for_each(&mut grow);
+        }
+        grow(&scenario.start);
+        grow(&scenario.end);
     }
-    grow(&scenario.start);
-    grow(&scenario.end);
     let span = (x1 - x0).max(y1 - y0) + 40.0;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     (
@@ -197,17 +206,31 @@ pub fn top_view_panels(
     scenario: &Scenario,
     panels: &[(String, &Plan, Vec<Track<'_>>)],
 ) -> Result<(), String> {
+    let panels: Vec<(String, &Scenario, &Plan, &[Track<'_>])> = panels
+        .iter()
+        .map(|(title, plan, tracks)| (title.clone(), scenario, *plan, tracks.as_slice()))
+        .collect();
+    top_view_panels_of(path, &panels)
+}
+
+/// Several top views side by side, each of its own scenario (targets, obstacles), sharing one
+/// extent that covers them all.
+pub fn top_view_panels_of(
+    path: &Path,
+    panels: &[(String, &Scenario, &Plan, &[Track<'_>])],
+) -> Result<(), String> {
     let n = panels.len().max(1) as u32;
-    let (xr, yr) = square_extent(
-        scenario,
-        panels.iter().flat_map(|(_, _, tracks)| tracks.iter()),
+    let (xr, yr) = square_extent_of(
+        panels
+            .iter()
+            .map(|(_, scenario, _, tracks)| (*scenario, tracks.iter().collect())),
     );
     write_svg(path, (520 * n, 540), |root| {
         let areas = root.split_evenly((1, n as usize));
-        for (area, (title, plan, tracks)) in areas.iter().zip(panels) {
+        for (area, (title, scenario, plan, tracks)) in areas.iter().zip(panels) {
             let mut chart = top_chart(area, title, (18, 10, 30, 40), (xr.clone(), yr.clone()))?;
             draw_obstacles(&mut chart, scenario)?;
-            for t in tracks {
+            for t in tracks.iter() {
                 let pts: Vec<(f64, f64)> = t.points.iter().map(|p| (p.x, p.y)).collect();
                 chart
                     .draw_series(LineSeries::new(pts, t.color.stroke_width(2)))
