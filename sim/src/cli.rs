@@ -68,11 +68,12 @@ pub struct MonteCarloArgs {
 
 /// Arguments of `sweep`.
 #[derive(Debug, Clone, Args)]
+#[command(group(clap::ArgGroup::new("which").required(true).args(["study", "all"])))]
 pub struct SweepArgs {
     /// The study: `sigma` (energy vs target spread), `z-gamma-s` (energy vs Z for three Γ_s),
     /// `gamma-c` (energy vs Γ_c for three Γ_s^total), `power` (S&C power over time for
     /// p_max 20 and 15 W), `wave` (top views, v_max^w = ±3 m/s), `k` (top views, K = 32, 56).
-    #[arg(value_enum, required_unless_present = "all", conflicts_with = "all")]
+    #[arg(value_enum)]
     pub study: Option<crate::sweep::Study>,
     /// Run every study.
     #[arg(long)]
@@ -87,6 +88,24 @@ pub struct SweepArgs {
     /// [default: 5 for sigma, 1 for the others].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub seeds: Option<u32>,
+    /// The swept values instead of the study's defaults, comma-separated: σ (m), Z, Γ_c
+    /// (bit/s/Hz), p_max (W), v_max^w (m/s) or K.
+    #[arg(
+        long,
+        value_name = "X,..",
+        value_delimiter = ',',
+        conflicts_with = "all"
+    )]
+    pub values: Option<Vec<f64>>,
+    /// The lines instead of the study's defaults, comma-separated: Γ_s (dB) for `z-gamma-s`,
+    /// Γ_s^total (dB) for `gamma-c`.
+    #[arg(
+        long,
+        value_name = "DB,..",
+        value_delimiter = ',',
+        conflicts_with = "all"
+    )]
+    pub lines: Option<Vec<f64>>,
     /// Worker threads [default: the machine's cores].
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub jobs: Option<u32>,

@@ -174,7 +174,13 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
         ),
         out: args.out.clone(),
         progress: true,
-        values: None,
+        values: args.study.map(|study| {
+            let d = sim::sweep::Values::default_for(study);
+            sim::sweep::Values {
+                x: args.values.clone().unwrap_or(d.x),
+                lines: args.lines.clone().unwrap_or(d.lines),
+            }
+        }),
     };
     let t = std::time::Instant::now();
     let results = match sim::sweep::sweep(&studies, &def, &options) {

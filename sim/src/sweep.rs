@@ -133,8 +133,8 @@ pub struct SweepOptions {
     pub out: PathBuf,
     /// Show a progress bar (on a terminal only).
     pub progress: bool,
-    /// Override the swept values of a study (`None`: the defaults of [`points`]); for tests and
-    /// quick looks.
+    /// The swept values (`None`: [`Values::default_for`] each study); with several studies, the
+    /// same values apply to all of them.
     pub values: Option<Values>,
 }
 
@@ -493,6 +493,25 @@ pub fn points(
         study: study.name(),
         message,
     };
+    if values.x.is_empty() {
+        return Err(bad("no values to sweep (--values)".into()));
+    }
+    if matches!(study, Study::ZGammaS | Study::GammaC) && values.lines.is_empty() {
+        return Err(bad("no lines to draw (--lines)".into()));
+    }
+    if let Some(v) = values
+        .x
+        .iter()
+        .chain(&values.lines)
+        .find(|v| !v.is_finite())
+    {
+        return Err(bad(format!("{v}: every value must be a finite number")));
+    }
+    if study == Study::Sigma
+        && let Some(v) = values.x.iter().find(|v| **v < 0.0)
+    {
+        return Err(bad(format!("sigma = {v} m: the spread must be >= 0")));
+    }
     let base = &def.scenario;
     let mut out = Vec::new();
     let mut push = |series: String, x: f64, seed: u64, scenario: Scenario| {
