@@ -243,7 +243,7 @@ impl Row {
             series: p.series.clone(),
             x: p.x,
             seed: p.seed,
-            scenario: base.to_string(),
+            scenario: base.replace([',', '"'], "_"),
             slot: 0,
             time_s: f64::NAN,
             mode: String::new(),
@@ -591,8 +591,8 @@ pub fn points(
         }
         Study::K => {
             for &k in &values.x {
-                if !(k >= 1.0 && k.fract() == 0.0) {
-                    return Err(bad(format!("K = {k}: need a whole number >= 1")));
+                if !((1.0..=1000.0).contains(&k) && k.fract() == 0.0) {
+                    return Err(bad(format!("K = {k}: need a whole number in 1..=1000")));
                 }
                 let layout = match &def.layout {
                     TargetLayout::Gaussian { count, .. } | TargetLayout::Uniform { count, .. }
@@ -1069,16 +1069,15 @@ mod tests {
     fn a_row_survives_its_csv_line() {
         let def = scenarios::builtin("paper-default").unwrap();
         let p = &points(Study::Power, &def, 1, &Values::default_for(Study::Power)).unwrap()[1];
-        let mut r = Row::failed(p, "paper-default", "bad, \"very\"".into());
-        assert_eq!(Row::parse(&r.csv()).unwrap(), {
-            r.error = "bad' 'very'".into();
-            r.clone()
-        });
+        let mut r = Row::failed(p, "paper-default", "bad, \"very\"\nbad".into());
+        assert_eq!(r.error, "bad' 'very' bad");
+        assert_eq!(Row::parse(&r.csv()).unwrap().csv(), r.csv());
         r.total_kj = 0.1 + 0.2;
         r.error.clear();
         let back = Row::parse(&r.csv()).unwrap();
         assert_eq!(back.total_kj.to_bits(), r.total_kj.to_bits());
         assert!(back.comm_w.is_nan());
+        assert_eq!(back.series, "p_max = 15 W");
     }
 
     #[test]
