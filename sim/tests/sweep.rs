@@ -73,8 +73,8 @@ fn energy_grows_with_the_target_spread() {
 
 #[test]
 fn energy_grows_with_the_cumulative_sensing_requirement() {
-    // Release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14, 16 dB give 46.32,
-    // 46.94, 50.32, 57.29 kJ (hover slots 42, 52, 70, 117).
+    // Release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14 dB give 40.59,
+    // 44.26, 45.60 kJ.
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[13.0], &[10.0, 16.0], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -84,9 +84,9 @@ fn energy_grows_with_the_cumulative_sensing_requirement() {
 }
 
 #[test]
-#[ignore = "does not hold with the current planner: on paper-default (Gamma_s_total 12 dB) \
-            Gamma_c 8, 10, 11, 12, 13 give 56.26, 47.08, 44.25, 76.71, 46.94 kJ and 14, 15 fail"]
 fn energy_grows_with_the_rate_requirement() {
+    // Release, paper-default layout, Gamma_s_total = 12 dB: Gamma_c 10, 11, 12, 13 give 36.72,
+    // 37.51, 41.46, 44.26 kJ.
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[10.0, 13.0], &[12.0], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -100,7 +100,7 @@ fn energy_grows_with_the_rate_requirement() {
 
 #[test]
 fn upstream_costs_more_than_downstream() {
-    // Release: vw_max = +3 m/s: 56.38 kJ, -3 m/s: 93.86 kJ (the paper: 62.34 and 87.20 kJ).
+    // Release: vw_max = +3 m/s: 36.39 kJ, -3 m/s: 93.86 kJ (the paper: 62.34 and 87.20 kJ).
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::Wave, &[3.0, -3.0], &[], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
