@@ -11,6 +11,11 @@ use serde::{Deserialize, Serialize};
 pub trait CurrentField: Send + Sync {
     /// Current velocity at point `b` (m) and time `t` (s since the mission start).
     fn velocity_at(&self, b: &Vector2<f64>, t: f64) -> Vector2<f64>;
+
+    /// An upper bound on the current's speed anywhere, at any time (m/s); infinite when unknown.
+    fn max_speed(&self) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// The current models a scenario can name.
@@ -55,6 +60,14 @@ impl CurrentField for Current {
                     -vw_max * (0.06 * x).cos() * (0.03 * y).cos(),
                 )
             }
+        }
+    }
+
+    fn max_speed(&self) -> f64 {
+        match *self {
+            Current::None => 0.0,
+            // |v_x| ≤ 0.83 |vw_max|, |v_y| ≤ |vw_max|.
+            Current::Wave { vw_max } => vw_max.abs() * (0.83f64.powi(2) + 1.0).sqrt(),
         }
     }
 }

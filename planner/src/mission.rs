@@ -139,7 +139,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
     let list =
         crate::hover::select::candidates(scenario, &scenario.current, &HoverOptions::default())?;
-    // In the candidates' order (the held ones first: their estimates are the most reliable),
+    // In the candidates' order (`Candidate::rank`),
     // each under the cap of the cheapest complete plan so far.
     let mut results: Vec<Result<Mission, PlanError>> = Vec::with_capacity(list.len());
     let mut cap: Option<f64> = None;
@@ -206,8 +206,15 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
 
 /// A lower bound (J) on the energy of everything after flying stage `e`: the UAV's propulsion
 /// over the planned hover slots (at hover power) and over the straight legs between the
-/// remaining points (at the least energy per metre, `min_v P(v)/v`).
-fn remaining_bound(scenario: &Scenario, hover: &HoverPlan, e: usize) -> f64 {
+/// remaining points (at the least energy per metre, `min_v P(v)/v`), and the USV's energy on
+/// the remaining flying legs, whose durations are fixed: a leg of `N` slots over `Δ` costs at
+/// least `N δ α (max(0, ‖Δ‖/(N δ) − w_max))²` by convexity, `w_max` the current's top speed.
+fn remaining_bound(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    hover: &HoverPlan,
+    e: usize,
+) -> f64 {
     let p = &scenario.params;
     let per_metre = (1..=400)
         .map(|i| {
@@ -225,7 +232,16 @@ fn remaining_bound(scenario: &Scenario, hover: &HoverPlan, e: usize) -> f64 {
         .collect();
     path.push(scenario.end);
     let legs: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
-    hovers + legs * per_metre
+    let w_max = current.max_speed();
+    let mut usv = 0.0;
+    for leg in e + 1..hover.flying_slots.len() {
+        let from = hover.points[leg - 1].usv_leave;
+        let to = hover.points.get(leg).map_or(scenario.end, |h| h.usv_arrive);
+        let t = hover.flying_slots[leg] as f64 * p.slot;
+        let excess = ((to - from).norm() / t - w_max).max(0.0);
+        usv += t * p.alpha * excess * excess;
+    }
+    hovers + legs * per_metre + usv
 }
 
 /// Pushes the slots of a flying stage.
@@ -328,7 +344,7 @@ pub fn plan_stages_capped(
         let first_n = slots.len();
         flying_slots(scenario, current, e, &sol, first_n, &mut slots);
         let spent: f64 = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
-            + remaining_bound(scenario, &hover, e);
+            + remaining_bound(scenario, current, &hover, e);
         let over = |stage: usize, energy_j: f64| match cap_j {
             Some(cap) if energy_j > cap => Some(PlanError::Abandoned {
                 stage,

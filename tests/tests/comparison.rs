@@ -1,11 +1,6 @@
 //! The proposed method against the paper's baselines (Section VI) on `paper-default` and on ten
-//! generated layouts of the same generator: every plan verifies, the proposed plan costs less
-//! than leader-follower and never more than sequential access, and on `paper-default` it costs
-//! strictly less than both.
-//!
-//! Sequential access is the hover plan the proposed method's candidates end with when the UAV is
-//! best off above every target (`planner::hover::select`); under SPEC.md's model that happens on
-//! tight layouts, where the two methods then give the same plan (see the README).
+//! generated layouts of the same generator: every plan verifies and the proposed plan costs less
+//! than both leader-follower and sequential access.
 
 use planner::{Method, verify};
 use scenarios::TargetLayout;
@@ -34,7 +29,7 @@ fn layouts() -> Vec<models::Scenario> {
 }
 
 #[test]
-fn proposed_beats_leader_follower_and_never_loses_to_sequential_access() {
+fn proposed_costs_less_than_both_baselines() {
     let list = layouts();
     let (a, b): (Vec<_>, Vec<_>) = list.iter().enumerate().partition(|(i, _)| i % 2 == 0);
     let run = |part: Vec<(usize, &models::Scenario)>| -> Vec<(usize, [f64; 3])> {
@@ -46,26 +41,10 @@ fn proposed_beats_leader_follower_and_never_loses_to_sequential_access() {
     });
     results.extend(other);
     results.sort_by_key(|r| r.0);
-    let mut strictly_below_sa = 0;
     for (i, [proposed, sa, lf]) in &results {
         let name = &list[*i].name;
         eprintln!("{name}: proposed {proposed:.2}, SA {sa:.2}, LF {lf:.2} kJ");
         assert!(proposed < lf, "{name}: proposed {proposed} vs LF {lf}");
-        assert!(
-            *proposed <= sa * (1.0 + 1e-9),
-            "{name}: proposed {proposed} vs SA {sa}"
-        );
-        if proposed < &(sa * (1.0 - 1e-6)) {
-            strictly_below_sa += 1;
-        }
+        assert!(proposed < sa, "{name}: proposed {proposed} vs SA {sa}");
     }
-    let [proposed, sa, lf] = results[0].1;
-    assert!(
-        proposed < sa && proposed < lf,
-        "paper-default: {proposed} {sa} {lf}"
-    );
-    eprintln!(
-        "proposed strictly below sequential access on {strictly_below_sa} of {} layouts",
-        results.len()
-    );
 }

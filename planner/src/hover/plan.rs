@@ -150,6 +150,10 @@ pub struct Prepared {
     visiting: Vec<usize>,
     /// Keep the hover points at their starts (P3 only allocates time and places the USV).
     hold: bool,
+    /// Keep each hover point within this distance (m) of its start.
+    radius: Option<f64>,
+    /// P3's warm start.
+    warm: Option<Refined>,
     t0: Instant,
     t1: Instant,
     t2: Instant,
@@ -160,6 +164,24 @@ impl Prepared {
     pub fn held(mut self) -> Self {
         self.hold = true;
         self
+    }
+
+    /// The same candidate with each hover point kept within `radius` (m) of its start.
+    pub fn within(mut self, radius: f64) -> Self {
+        self.radius = Some(radius);
+        self
+    }
+
+    /// The same candidate with P3 started at `x` (a solution of the held candidate: feasible
+    /// for any radius).
+    pub fn warm(mut self, x: Refined) -> Self {
+        self.warm = Some(x);
+        self
+    }
+
+    /// The radius set by [`Prepared::within`].
+    pub fn radius(&self) -> Option<f64> {
+        self.radius
     }
 
     /// Whether the hover points are held at their starts.
@@ -217,6 +239,8 @@ fn refine_input<'a>(
         start_hover: prepared.start_hover.clone(),
         // The baselines' UAV paths are given: above the targets, or at the centroids.
         fixed_hover: options.method != crate::plan::Method::Proposed || prepared.hold,
+        hover_radius: prepared.radius,
+        warm_start: prepared.warm.clone(),
     }
 }
 
@@ -333,6 +357,8 @@ pub fn prepare(
         standoff: Vec::new(),
         visiting,
         hold: false,
+        radius: None,
+        warm: None,
         t0,
         t1,
         t2,
@@ -376,6 +402,8 @@ pub fn finish_capped(
         .any(|(a, b)| (a - b).abs() > STANDOFF_BAND)
     {
         prepared.standoff = again;
+        // The warm start was feasible for the old stand-off band only.
+        prepared.warm = None;
         (refined, report) = refine(&refine_input(scenario, current, options, &prepared))?;
     }
     let t3 = Instant::now();

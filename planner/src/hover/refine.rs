@@ -111,6 +111,10 @@ pub struct RefineInput<'a> {
     /// Keep the hover positions at `start_hover` (baselines whose UAV path is given): P3 then
     /// only allocates time and places the USV's stage end points.
     pub fixed_hover: bool,
+    /// Keep each hover position within this distance (m) of its start, or `None`.
+    pub hover_radius: Option<f64>,
+    /// Start the SCA here instead of at [`initial_point`] (a feasible point of this input).
+    pub warm_start: Option<Refined>,
 }
 
 /// Range of the least horizontal target distance (m) of a hover point whose USV waits under the
@@ -455,6 +459,9 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
         if input.fixed_hover {
             pr.zero(v(q[e][0]) - input.start_hover[e].x);
             pr.zero(v(q[e][1]) - input.start_hover[e].y);
+        } else if let Some(radius) = input.hover_radius {
+            let s0 = input.start_hover[e];
+            pr.soc(vec![c(radius), v(q[e][0]) - s0.x, v(q[e][1]) - s0.y]);
         }
         pr.minimize(&(v(th[e]) * ((p.hover_power() + input.hover_radio(e)) * scale)));
         let ce = input.sensing_constant(e);
@@ -613,7 +620,10 @@ pub fn refine_capped(
     input: &RefineInput<'_>,
     max_iterations: usize,
 ) -> Result<(Refined, RefineReport), RefineError> {
-    let x0 = initial_point(input)?;
+    let x0 = match &input.warm_start {
+        Some(x) => x.clone(),
+        None => initial_point(input)?,
+    };
     crate::sca::run(
         x0,
         input.params.epsilon,

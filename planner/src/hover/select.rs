@@ -9,16 +9,20 @@
 //!
 //! 1. Algorithm 1's least covering `E_in`, ordered by the paper's Bi-TSPN cost;
 //! 2. the same clusters ordered by the UAV's energy alone (eq. (cost) without its USV term);
-//! 3. `E_in = K`, held above every target (P3 refining these hover points moves them where
-//!    P6's interference costs far more than P3 predicts, so they are not refined);
-//! 4. Algorithm 1's clusters held at their centroids (P3 only allocates time): P3's hover model
-//!    ignores interference, so a refined hover point can cost more in P6 than it saves in
-//!    flight;
+//! 3. the same clusters held at their centroids (P3 only allocates time and places the USV);
+//! 4. `E_in = K`, held above every target, and the same refined within [`NEAR_ABOVE`] m of the
+//!    targets (P3 warm-started at the held solution), and with the UAV-energy order;
 //! 5. the `E_in` in between (at most [`MAX_COUNTS`] screened) whose P3 estimate after
 //!    [`SCREEN_ITERATIONS`] SCA iteration is least, with the USV at a stand-off.
 //!
-//! [`crate::mission::plan`] plans the candidates' stages, held ones first, each abandoned once it
-//! costs more than a cheaper complete plan, and keeps the cheapest.
+//! Hover points refined freely by P3 often cost far more in P6 than P3 predicts: P3's hover
+//! model (timeconstraint, assumption A.III) ignores interference, and with the paper's vertical
+//! array sensing a target near the USV's distance costs up to hundreds of watts (SPEC.md
+//! section 7). Straight above a target (distance H, the USV at a stand-off) sensing is cheap,
+//! which is why the held and near-above candidates exist; the near-above one usually wins.
+//!
+//! [`crate::mission::plan`] plans the candidates' stages in [`Candidate::rank`] order, each
+//! abandoned once it costs more than a cheaper complete plan, and keeps the cheapest.
 
 use super::cluster::{cluster, cluster_with_count, initial_count};
 use super::plan::{HoverOptions, HoverPlan, Prepared, finish, finish_capped, prepare};
@@ -29,6 +33,11 @@ use std::time::Instant;
 
 /// Most cluster counts screened.
 pub const MAX_COUNTS: usize = 12;
+
+/// Radius (m) around each target within which the `E_in = K` candidates near the targets keep
+/// their hover points: close enough above the target that P6 stays as cheap as straight above,
+/// far enough to shorten the flight.
+pub const NEAR_ABOVE: f64 = 15.0;
 
 /// SCA iterations of P3 in the screen.
 pub const SCREEN_ITERATIONS: usize = 1;
@@ -56,6 +65,10 @@ pub struct Candidate {
     pub hover: HoverPlan,
     /// Whether its hover points were held at their starts.
     pub held: bool,
+    /// Planning priority, lowest first: the near-above candidate (usually the cheapest, so the
+    /// others are abandoned early), then the held ones (their estimates are the most
+    /// reliable), then the rest.
+    pub rank: u8,
 }
 
 /// The candidates of the proposed method (see the module documentation), P3 refined, in a
@@ -93,8 +106,13 @@ pub fn candidates(
         ),
         (
             format!("E_in = K = {k}, above every target (held)"),
-            prepare(scenario, current, &bi, singles, false, t0).held(),
+            prepare(scenario, current, &bi, singles.clone(), false, t0).held(),
             bi,
+        ),
+        (
+            format!("E_in = K = {k}, UAV-energy order, within {NEAR_ABOVE} m of every target"),
+            prepare(scenario, current, &uav, singles.clone(), false, t0).within(NEAR_ABOVE),
+            uav,
         ),
         (
             format!(
@@ -133,14 +151,13 @@ pub fn candidates(
             bi,
         ));
     }
-    // Held candidates first (their estimates are the most reliable), then in the order above.
-    list.sort_by_key(|(_, pr, _)| !pr.is_held());
-    let mut seen: Vec<(Vec<Vec<usize>>, bool, bool)> = Vec::new();
+    let mut seen: Vec<(Vec<Vec<usize>>, bool, bool, Option<u64>)> = Vec::new();
     list.retain(|(_, pr, _)| {
         let key = (
             pr.visiting_targets(),
             pr.separation_used() > 0,
             pr.is_held(),
+            pr.radius().map(f64::to_bits),
         );
         let fresh = !seen.contains(&key);
         seen.push(key);
@@ -151,9 +168,32 @@ pub fn candidates(
         .into_par_iter()
         .map(|(label, pr, o)| {
             let held = pr.is_held();
-            finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held })
+            finish(scenario, current, &o, pr).map(|hover| Candidate {
+                label,
+                hover,
+                held,
+                rank: if held { 1 } else { 2 },
+            })
         })
         .collect();
+    // Near above every target: P3 from the held plan's solution, so never worse than it.
+    let near_above = prepare(scenario, current, &bi, singles.clone(), false, t0);
+    let held_singles = finished.iter().find_map(|r| {
+        r.as_ref()
+            .ok()
+            .filter(|c| c.held && c.hover.points.len() == k && k > 1)
+            .map(|c| c.hover.refined.clone())
+    });
+    let mut finished = finished;
+    if let Some(x) = held_singles {
+        let pr = near_above.within(NEAR_ABOVE).warm(x);
+        finished.push(finish(scenario, current, &bi, pr).map(|hover| Candidate {
+            label: format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target"),
+            hover,
+            held: false,
+            rank: 0,
+        }));
+    }
     let t2 = Instant::now();
     let mut out = Vec::new();
     let mut first_error = None;
@@ -171,9 +211,9 @@ pub fn candidates(
             }
         }
     }
-    // Held candidates first, each group by estimate.
+    // By rank, each rank by estimate.
     out.sort_by(|a, b| {
-        (!a.held).cmp(&!b.held).then(
+        a.rank.cmp(&b.rank).then(
             a.hover
                 .estimated_energy_j
                 .total_cmp(&b.hover.estimated_energy_j),
