@@ -31,6 +31,10 @@ use models::{CurrentField, Scenario};
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// What makes two candidates the same: hover target sets in order, USV under the UAV, held,
+/// radius.
+type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>);
+
 /// Most cluster counts screened.
 pub const MAX_COUNTS: usize = 12;
 
@@ -151,7 +155,7 @@ pub fn candidates(
             bi,
         ));
     }
-    let mut seen: Vec<(Vec<Vec<usize>>, bool, bool, Option<u64>)> = Vec::new();
+    let mut seen: Vec<CandidateKey> = Vec::new();
     list.retain(|(_, pr, _)| {
         let key = (
             pr.visiting_targets(),
