@@ -49,9 +49,9 @@ fn energy_at(fig: &Figure, label: &str, x: f64) -> f64 {
 
 #[test]
 fn energy_grows_with_the_target_spread() {
-    // Release, paper-default, seeds 1..=5: sigma 30 m: 66.83, 47.92, 50.35, 42.18, 45.68 kJ
-    // (mean 50.59); sigma 80 m: 52.02, 60.63, 111.07, 49.04, 65.72 kJ (mean 67.70). Single
-    // layouts can go either way (seed 1 falls), so the test compares the means of five.
+    // Release, paper-default, seeds 1..=5: sigma 30 m: 39.53, 42.21, 39.48, 39.71, 39.06 kJ
+    // (mean 40.00); sigma 80 m: 39.72, 43.58, 39.74, 49.04, 47.69 kJ (mean 43.95). Single
+    // layouts barely change (seed 1), so the test compares the means of five.
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::Sigma, &[30.0, 80.0], &[], 5, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -73,8 +73,8 @@ fn energy_grows_with_the_target_spread() {
 
 #[test]
 fn energy_grows_with_the_cumulative_sensing_requirement() {
-    // Release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14 dB give 40.59,
-    // 44.26, 45.60 kJ.
+    // Release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14 dB give 39.09,
+    // 39.55, 41.95 kJ.
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[13.0], &[10.0, 16.0], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -85,8 +85,8 @@ fn energy_grows_with_the_cumulative_sensing_requirement() {
 
 #[test]
 fn energy_grows_with_the_rate_requirement() {
-    // Release, paper-default layout, Gamma_s_total = 12 dB: Gamma_c 10, 11, 12, 13 give 36.72,
-    // 37.51, 41.46, 44.26 kJ.
+    // Release, paper-default layout, Gamma_s_total = 12 dB: Gamma_c 10, 11, 12, 13 give 36.61,
+    // 36.84, 36.57, 39.55 kJ (rising from 10 to 13, not monotonically in between).
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[10.0, 13.0], &[12.0], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -100,7 +100,7 @@ fn energy_grows_with_the_rate_requirement() {
 
 #[test]
 fn upstream_costs_more_than_downstream() {
-    // Release: vw_max = +3 m/s: 36.39 kJ, -3 m/s: 93.86 kJ (the paper: 62.34 and 87.20 kJ).
+    // Release: vw_max = +3 m/s: 33.93 kJ, -3 m/s: 92.46 kJ (the paper: 62.34 and 87.20 kJ).
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::Wave, &[3.0, -3.0], &[], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
