@@ -16,6 +16,7 @@ use models::uav_power::uav_propulsion_power;
 use models::usv_energy::usv_slot_energy;
 use models::{CurrentField, Scenario};
 use nalgebra::Vector2;
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -139,31 +140,36 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
     let list =
         crate::hover::select::candidates(scenario, &scenario.current, &HoverOptions::default())?;
-    // In the candidates' order (`Candidate::rank`),
-    // each under the cap of the cheapest complete plan so far.
+    // In the candidates' order (`Candidate::rank`) until one plans completely; the rest then in
+    // parallel, each under the cap of that plan's energy (deterministic: the cap is fixed).
+    let attempt = |c: &crate::hover::select::Candidate, cap: Option<f64>| match cap {
+        Some(cap_j) if c.hover.estimated_energy_j >= cap_j => Err(PlanError::Abandoned {
+            stage: 0,
+            energy_kj: c.hover.estimated_energy_j / 1e3,
+            cap_kj: cap_j / 1e3,
+        }),
+        _ => plan_stages_capped(
+            scenario,
+            &scenario.current,
+            Method::Proposed,
+            c.hover.clone(),
+            cap,
+        ),
+    };
     let mut results: Vec<Result<Mission, PlanError>> = Vec::with_capacity(list.len());
     let mut cap: Option<f64> = None;
-    for c in &list {
-        let r = match cap {
-            Some(cap_j) if c.hover.estimated_energy_j >= cap_j => Err(PlanError::Abandoned {
-                stage: 0,
-                energy_kj: c.hover.estimated_energy_j / 1e3,
-                cap_kj: cap_j / 1e3,
-            }),
-            _ => plan_stages_capped(
-                scenario,
-                &scenario.current,
-                Method::Proposed,
-                c.hover.clone(),
-                cap,
-            ),
-        };
+    while results.len() < list.len() && cap.is_none() {
+        let r = attempt(&list[results.len()], None);
         if let Ok(m) = &r {
-            let j = m.plan.energy_kj.total * 1e3;
-            cap = Some(cap.map_or(j, |c: f64| c.min(j)));
+            cap = Some(m.plan.energy_kj.total * 1e3);
         }
         results.push(r);
     }
+    let rest: Vec<Result<Mission, PlanError>> = list[results.len()..]
+        .par_iter()
+        .map(|c| attempt(c, cap))
+        .collect();
+    results.extend(rest);
     let best = results
         .iter()
         .enumerate()

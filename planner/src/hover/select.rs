@@ -69,9 +69,9 @@ pub struct Candidate {
     pub hover: HoverPlan,
     /// Whether its hover points were held at their starts.
     pub held: bool,
-    /// Planning priority, lowest first: the near-above candidate (usually the cheapest, so the
-    /// others are abandoned early), then the held ones (their estimates are the most
-    /// reliable), then the rest.
+    /// Planning priority, lowest first (each rank by estimate): 0 for the held and near-above
+    /// candidates, whose P3 estimates are the most reliable, so the first complete plan is
+    /// usually the cheapest and the others are abandoned early; 1 for the rest.
     pub rank: u8,
 }
 
@@ -176,7 +176,7 @@ pub fn candidates(
                 label,
                 hover,
                 held,
-                rank: if held { 1 } else { 2 },
+                rank: if held { 0 } else { 1 },
             })
         })
         .collect();
