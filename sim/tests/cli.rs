@@ -1,13 +1,7 @@
 //! The command line as a user meets it: listing, bad input, exit codes.
 
-use std::process::Command;
-
-fn sim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sim"))
-        .args(args)
-        .output()
-        .expect("sim runs")
-}
+mod common;
+use common::sim;
 
 #[test]
 fn list_prints_the_ten_builtin_scenarios() {

@@ -5,7 +5,8 @@
 //! the fewest plans that show its trend on the default layout.
 
 use sim::sweep::{Figure, Study, StudyResult, SweepOptions, Values, figure, read_csv, sweep};
-use std::process::Command;
+mod common;
+use common::sim;
 
 fn run(study: Study, x: &[f64], lines: &[f64], seeds: usize, dir: &std::path::Path) -> StudyResult {
     let def = scenarios::builtin("paper-default").unwrap();
@@ -139,13 +140,6 @@ fn an_invalid_point_is_a_row_with_its_error() {
     assert_eq!(lines(&rows), lines(&result.rows));
     assert!(rows[0].error.contains("z_max"), "{}", rows[0].error);
     assert!(figure(Study::ZGammaS, &rows).series.is_empty());
-}
-
-fn sim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sim"))
-        .args(args)
-        .output()
-        .expect("sim runs")
 }
 
 #[test]
