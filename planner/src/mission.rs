@@ -30,6 +30,9 @@ pub const HOVER_POWER_HEADROOM: f64 = 0.1;
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
 
+/// Most hover slots beyond the planned ones that the P6 probe looks ahead.
+pub const PROBE_SLOTS: usize = 3;
+
 /// A planning failure, naming the stage, the subproblem and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
@@ -385,10 +388,34 @@ pub fn plan_stages_capped(
             .map(|&k| (k, scenario.targets[k], p.gamma_s_total()))
             .collect();
         let mut extra = 0;
+        let n_before = slots.len();
         let hover_params = models::Params {
             p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
             ..p.clone()
         };
+        // Where P6 alone (no P7) cannot meet the budget in the planned hover but can with up to
+        // PROBE_SLOTS more, start there: P5 then succeeds at once instead of after a failed
+        // alternation.
+        let probe = |slots: usize| {
+            HoverStage {
+                params: &hover_params,
+                current,
+                obstacles: &scenario.obstacles,
+                uav: point.position,
+                usv_from: usv_prev,
+                usv_to: point.usv_leave,
+                slots,
+                targets: targets.clone(),
+                start_time: n_before as f64 * p.slot,
+            }
+            .probe_excess()
+            .is_ok_and(|x| x <= 1e-6)
+        };
+        if !probe(point.hover_slots)
+            && let Some(k) = (1..=PROBE_SLOTS).find(|&k| probe(point.hover_slots + k))
+        {
+            extra = k;
+        }
         let solution = loop {
             let lengthened = extra as f64 * p.slot * p.hover_power();
             if let Some(err) = over(e, spent + lengthened) {
