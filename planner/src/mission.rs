@@ -393,24 +393,21 @@ pub fn plan_stages_capped(
             p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
             ..p.clone()
         };
+        let stage_of = |slots: usize| HoverStage {
+            params: &hover_params,
+            current,
+            obstacles: &scenario.obstacles,
+            uav: point.position,
+            usv_from: usv_prev,
+            usv_to: point.usv_leave,
+            slots,
+            targets: targets.clone(),
+            start_time: n_before as f64 * p.slot,
+        };
         // Where P6 alone (no P7) cannot meet the budget in the planned hover but can with up to
         // PROBE_SLOTS more, start there: P5 then succeeds at once instead of after a failed
         // alternation.
-        let probe = |slots: usize| {
-            HoverStage {
-                params: &hover_params,
-                current,
-                obstacles: &scenario.obstacles,
-                uav: point.position,
-                usv_from: usv_prev,
-                usv_to: point.usv_leave,
-                slots,
-                targets: targets.clone(),
-                start_time: n_before as f64 * p.slot,
-            }
-            .probe_excess()
-            .is_ok_and(|x| x <= 1e-6)
-        };
+        let probe = |slots: usize| stage_of(slots).probe_excess().is_ok_and(|x| x <= 1e-6);
         if !probe(point.hover_slots)
             && let Some(k) = (1..=PROBE_SLOTS).find(|&k| probe(point.hover_slots + k))
         {
@@ -421,17 +418,7 @@ pub fn plan_stages_capped(
             if let Some(err) = over(e, spent + lengthened) {
                 return Err(err);
             }
-            let stage = HoverStage {
-                params: &hover_params,
-                current,
-                obstacles: &scenario.obstacles,
-                uav: point.position,
-                usv_from: usv_prev,
-                usv_to: point.usv_leave,
-                slots: point.hover_slots + extra,
-                targets: targets.clone(),
-                start_time: slots.len() as f64 * p.slot,
-            };
+            let stage = stage_of(point.hover_slots + extra);
             match stage.solve(None) {
                 Ok(sol) if sol.excess <= 1e-6 => break sol,
                 Ok(sol) if extra >= MAX_EXTRA_HOVER_SLOTS => {

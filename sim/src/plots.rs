@@ -7,6 +7,11 @@ use planner::plan::Plan;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// The legend key of a line series: a short stroke of `color`, 2 px wide.
+pub(crate) fn line_key(color: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+}
+
 /// A named path to draw in a top view.
 pub struct Track<'a> {
     /// Legend label.
@@ -164,9 +169,7 @@ pub fn top_view(
             series
                 .map_err(to_err)?
                 .label(t.label)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
+                .legend(line_key(color));
         }
         chart
             .draw_series(
@@ -344,21 +347,11 @@ pub fn energy_over_time(path: &Path, title: &str, records: &[SlotRecord]) -> Res
         ))
         .map_err(to_err)?
         .label("planned")
-        .legend(|(x, y)| {
-            PathElement::new(
-                vec![(x, y), (x + 18, y)],
-                RGBColor(120, 120, 120).stroke_width(2),
-            )
-        });
+        .legend(line_key(RGBColor(120, 120, 120)));
         c1.draw_series(LineSeries::new(cr, RGBColor(220, 50, 50).stroke_width(2)))
             .map_err(to_err)?
             .label("realized")
-            .legend(|(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 18, y)],
-                    RGBColor(220, 50, 50).stroke_width(2),
-                )
-            });
+            .legend(line_key(RGBColor(220, 50, 50)));
         c1.configure_series_labels()
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperLeft)
@@ -381,24 +374,14 @@ pub fn energy_over_time(path: &Path, title: &str, records: &[SlotRecord]) -> Res
         ))
         .map_err(to_err)?
         .label("communication")
-        .legend(|(x, y)| {
-            PathElement::new(
-                vec![(x, y), (x + 18, y)],
-                RGBColor(0, 110, 230).stroke_width(2),
-            )
-        });
+        .legend(line_key(RGBColor(0, 110, 230)));
         c2.draw_series(LineSeries::new(
             records.iter().map(|r| (r.n as f64, r.sensing_power)),
             RGBColor(255, 120, 0).stroke_width(2),
         ))
         .map_err(to_err)?
         .label("sensing")
-        .legend(|(x, y)| {
-            PathElement::new(
-                vec![(x, y), (x + 18, y)],
-                RGBColor(255, 120, 0).stroke_width(2),
-            )
-        });
+        .legend(line_key(RGBColor(255, 120, 0)));
         c2.configure_series_labels()
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperRight)

@@ -21,7 +21,7 @@
 //! and when [`read_csv`] reads a CSV back, so a CSV re-plots to the same figure.
 
 use crate::output::write_atomic;
-use crate::plots::{Track, plan_tracks, top_view_panels_of, write_svg};
+use crate::plots::{Track, line_key, plan_tracks, top_view_panels_of, write_svg};
 use models::{Current, Scenario};
 use planner::plan::Mode;
 use plotters::prelude::*;
@@ -909,9 +909,7 @@ fn draw_lines(path: &Path, fig: &Figure, scenario: &str) -> Result<(), String> {
                     .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
                     .map_err(|e| to_err(&e))?
                     .label(s.label.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
+                    .legend(line_key(color));
                 if fig.study != Study::Power {
                     chart
                         .draw_series(pts.iter().map(|&p| Circle::new(p, 3, color.filled())))

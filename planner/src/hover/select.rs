@@ -94,6 +94,9 @@ pub fn candidates(
     };
     let (bi, uav) = (with_weight(1.0), with_weight(0.0));
     let singles = crate::baseline::sequential_access::one_per_target(scenario);
+    // Ordered once: held above the targets here, and refined near them below.
+    let singles_bi = prepare(scenario, current, &bi, singles.clone(), false, t0);
+    let held_singles_label = format!("E_in = K = {k}, above every target (held)");
     let mut list: Vec<(String, Prepared, HoverOptions)> = vec![
         (
             format!("Algorithm 1 (E = {}), Bi-TSPN order", paper.clusters.len()),
@@ -108,11 +111,7 @@ pub fn candidates(
             prepare(scenario, current, &uav, paper.clone(), true, t0),
             uav,
         ),
-        (
-            format!("E_in = K = {k}, above every target (held)"),
-            prepare(scenario, current, &bi, singles.clone(), false, t0).held(),
-            bi,
-        ),
+        (held_singles_label.clone(), singles_bi.clone().held(), bi),
         (
             format!("E_in = K = {k}, UAV-energy order, within {NEAR_ABOVE} m of every target"),
             prepare(scenario, current, &uav, singles.clone(), false, t0).within(NEAR_ABOVE),
@@ -181,16 +180,15 @@ pub fn candidates(
         })
         .collect();
     // Near above every target: P3 from the held plan's solution, so never worse than it.
-    let near_above = prepare(scenario, current, &bi, singles.clone(), false, t0);
     let held_singles = finished.iter().find_map(|r| {
         r.as_ref()
             .ok()
-            .filter(|c| c.held && c.hover.points.len() == k && k > 1)
+            .filter(|c| c.label == held_singles_label && k > 1)
             .map(|c| c.hover.refined.clone())
     });
     let mut finished = finished;
     if let Some(x) = held_singles {
-        let pr = near_above.within(NEAR_ABOVE).warm(x);
+        let pr = singles_bi.within(NEAR_ABOVE).warm(x);
         finished.push(finish(scenario, current, &bi, pr).map(|hover| Candidate {
             label: format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target"),
             hover,
