@@ -264,6 +264,16 @@ impl Problem {
         self.soc(rows);
     }
 
+    /// `l³ ≤ w t²` with `l, w, t ≥ 0`, as two rotated second-order cones through an auxiliary
+    /// `a`: `a² ≤ w l` and `l² ≤ a t` (then `l⁴ ≤ a² t² ≤ w l t²`; conversely `a = l²/t`).
+    /// Exact, and it keeps the problem on Clarabel's symmetric-cone path, which converges in
+    /// far fewer iterations than the power cone `w^(1/3) t^(2/3) ≥ l`.
+    pub fn cube_le(&mut self, l: Affine, w: Affine, t: Affine) {
+        let a = self.var("cube_aux");
+        self.rotated_soc(w, l.clone(), vec![v(a)]);
+        self.rotated_soc(v(a), t, vec![l]);
+    }
+
     /// `x^α y^(1−α) ≥ |z|`, `x, y ≥ 0`, `0 < α < 1`.
     pub fn power(&mut self, alpha: f64, x: Affine, y: Affine, z: Affine) {
         self.push(x, Cone::Power(alpha));
@@ -354,7 +364,17 @@ impl Problem {
         conservative: bool,
     ) -> Result<Solution, SolveError> {
         let mut builder = DefaultSettingsBuilder::default();
-        builder.verbose(false).max_iter(200);
+        // SCA iterates and P6 slots need 1e-6 relative accuracy at most (the verifier accepts
+        // 1e-5); Clarabel's 1e-8 defaults cost about as many iterations again in the tail, and
+        // its 1e-13 refinement tolerance many refinement solves per iteration.
+        builder
+            .verbose(false)
+            .max_iter(200)
+            .tol_gap_abs(1e-6)
+            .tol_gap_rel(1e-6)
+            .tol_feas(1e-7)
+            .iterative_refinement_reltol(1e-10)
+            .iterative_refinement_abstol(1e-11);
         if conservative {
             builder
                 .max_iter(500)
@@ -456,6 +476,34 @@ mod tests {
         let s = p.solve().unwrap();
         assert!((s.get(z) - 3f64.powf(0.75)).abs() < 1e-5);
         assert!((s.get(x) - 1.0).abs() < 1e-3, "{}", s.get(x));
+    }
+
+    #[test]
+    fn cube_cone_is_exact() {
+        // max l s.t. l³ ≤ w t², w = 2, t = 3  →  l = 18^(1/3); and min w s.t. l = 2, t = 1 → 8.
+        let mut p = Problem::new();
+        let l = p.var("l");
+        p.minimize(&-v(l));
+        p.cube_le(v(l), c(2.0), c(3.0));
+        let s = p.solve().unwrap();
+        assert!(
+            (s.get(l) - 18f64.powf(1.0 / 3.0)).abs() < 1e-6,
+            "{}",
+            s.get(l)
+        );
+        let mut p = Problem::new();
+        let w = p.var("w");
+        p.minimize(&v(w));
+        p.cube_le(c(2.0), v(w), c(1.0));
+        let s = p.solve().unwrap();
+        assert!((s.get(w) - 8.0).abs() < 1e-6, "{}", s.get(w));
+        // 1 ≤ ξ² g (the ξ trick): min g at ξ = 2 is 1/4.
+        let mut p = Problem::new();
+        let g = p.var("g");
+        p.minimize(&v(g));
+        p.cube_le(c(1.0), v(g), c(2.0));
+        let s = p.solve().unwrap();
+        assert!((s.get(g) - 0.25).abs() < 1e-6, "{}", s.get(g));
     }
 
     #[test]

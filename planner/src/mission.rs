@@ -128,6 +128,9 @@ pub struct CandidateReport {
     pub hover_points: usize,
     /// P3's estimate χ_Δ (kJ).
     pub estimate_kj: f64,
+    /// P3's estimate plus the hover slots the P6 probe adds ([`probe_extra_slots`]) at hover
+    /// power (kJ): the figure candidates are ranked and skipped by.
+    pub probed_kj: f64,
     /// The complete plan's energy (kJ), or `None` when its stages failed.
     pub energy_kj: Option<f64>,
     /// The stage error, if any.
@@ -141,38 +144,71 @@ pub struct CandidateReport {
 /// is kept; the others are reported in [`Mission::candidates`].
 pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
+    let p = &scenario.params;
     let list =
         crate::hover::select::candidates(scenario, &scenario.current, &HoverOptions::default())?;
-    // In the candidates' order (`Candidate::rank`) until one plans completely; the rest then in
-    // parallel, each under the cap of that plan's energy (deterministic: the cap is fixed).
-    let attempt = |c: &crate::hover::select::Candidate, cap: Option<f64>| match cap {
-        Some(cap_j) if c.hover.estimated_energy_j >= cap_j => Err(PlanError::Abandoned {
+    // P3 ignores the sensing beams' interference with the link (SPEC.md section 7), so hovers
+    // it plans too short are lengthened by the stages; the P6 probe finds most of that cheaply
+    // and, added to P3's estimate, ranks the candidates far closer to their planned energies.
+    let probed: Vec<Vec<usize>> = list
+        .par_iter()
+        .map(|c| probe_extra_slots(scenario, &scenario.current, &c.hover))
+        .collect();
+    let probed_j: Vec<f64> = list
+        .iter()
+        .zip(&probed)
+        .map(|(c, x)| {
+            c.hover.estimated_energy_j + x.iter().sum::<usize>() as f64 * p.slot * p.hover_power()
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..list.len()).collect();
+    order.sort_by(|&a, &b| {
+        (list[a].rank, probed_j[a])
+            .partial_cmp(&(list[b].rank, probed_j[b]))
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.cmp(&b))
+    });
+    // In that order until one plans completely; the rest then in parallel, each under the cap
+    // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
+    // is already at the cap is skipped. That is a heuristic, not a bound (P4 and P5 can end a
+    // little below the estimate), so the skip is reported as an abandonment with its figure.
+    let attempt = |i: usize, cap: Option<f64>| match cap {
+        Some(cap_j) if probed_j[i] >= cap_j => Err(PlanError::Abandoned {
             stage: 0,
-            energy_kj: c.hover.estimated_energy_j / 1e3,
+            energy_kj: probed_j[i] / 1e3,
             cap_kj: cap_j / 1e3,
         }),
         _ => plan_stages_capped(
             scenario,
             &scenario.current,
             Method::Proposed,
-            c.hover.clone(),
+            list[i].hover.clone(),
             cap,
+            Some(&probed[i]),
         ),
     };
-    let mut results: Vec<Result<Mission, PlanError>> = Vec::with_capacity(list.len());
+    let mut results: Vec<Option<Result<Mission, PlanError>>> = vec![None; list.len()];
     let mut cap: Option<f64> = None;
-    while results.len() < list.len() && cap.is_none() {
-        let r = attempt(&list[results.len()], None);
+    let mut next = 0;
+    while next < order.len() && cap.is_none() {
+        let r = attempt(order[next], None);
         if let Ok(m) = &r {
             cap = Some(m.plan.energy_kj.total * 1e3);
         }
-        results.push(r);
+        results[order[next]] = Some(r);
+        next += 1;
     }
-    let rest: Vec<Result<Mission, PlanError>> = list[results.len()..]
+    let rest: Vec<(usize, Result<Mission, PlanError>)> = order[next..]
         .par_iter()
-        .map(|c| attempt(c, cap))
+        .map(|&i| (i, attempt(i, cap)))
         .collect();
-    results.extend(rest);
+    for (i, r) in rest {
+        results[i] = Some(r);
+    }
+    let results: Vec<Result<Mission, PlanError>> = results
+        .into_iter()
+        .map(|r| r.expect("every candidate attempted"))
+        .collect();
     let best = results
         .iter()
         .enumerate()
@@ -187,6 +223,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             label: c.label.clone(),
             hover_points: c.hover.points.len(),
             estimate_kj: c.hover.estimated_energy_j / 1e3,
+            probed_kj: probed_j[i] / 1e3,
             energy_kj: r.as_ref().ok().map(|m| m.plan.energy_kj.total),
             error: r.as_ref().err().map(|e| e.to_string()),
             chosen: Some(i) == best,
@@ -222,6 +259,7 @@ fn remaining_bound(
     scenario: &Scenario,
     current: &dyn CurrentField,
     hover: &HoverPlan,
+    probed: &[usize],
     e: usize,
 ) -> f64 {
     let p = &scenario.params;
@@ -233,7 +271,8 @@ fn remaining_bound(
         .fold(f64::INFINITY, f64::min);
     let hovers: f64 = hover.points[e.min(hover.points.len())..]
         .iter()
-        .map(|h| h.hover_slots as f64 * p.slot * p.hover_power())
+        .zip(&probed[e.min(probed.len())..])
+        .map(|(h, x)| (h.hover_slots + x) as f64 * p.slot * p.hover_power())
         .sum();
     let mut path: Vec<Vector2<f64>> = hover.points[e.min(hover.points.len())..]
         .iter()
@@ -303,19 +342,102 @@ pub fn plan_stages(
     method: Method,
     hover: HoverPlan,
 ) -> Result<Mission, PlanError> {
-    plan_stages_capped(scenario, current, method, hover, None)
+    plan_stages_capped(scenario, current, method, hover, None, None)
+}
+
+/// The hover stage of point `e` of `hover`, `slots` long, with the USV from `usv_from` and the
+/// stage's first slot at `start_time` (s); `params` has the hover's power headroom.
+fn hover_stage<'a>(
+    scenario: &'a Scenario,
+    current: &'a dyn CurrentField,
+    params: &'a models::Params,
+    point: &crate::hover::HoverPoint,
+    usv_from: Vector2<f64>,
+    slots: usize,
+    start_time: f64,
+) -> HoverStage<'a> {
+    HoverStage {
+        params,
+        current,
+        obstacles: &scenario.obstacles,
+        uav: point.position,
+        usv_from,
+        usv_to: point.usv_leave,
+        slots,
+        targets: point
+            .targets
+            .iter()
+            .map(|&k| (k, scenario.targets[k], scenario.params.gamma_s_total()))
+            .collect(),
+        start_time,
+    }
+}
+
+/// The offline hovers' parameters: `p_max` less [`HOVER_POWER_HEADROOM`].
+fn hover_params(p: &models::Params) -> models::Params {
+    models::Params {
+        p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
+        ..p.clone()
+    }
+}
+
+/// For each hover of `hover`, the slots (0 to [`PROBE_SLOTS`]) to add so that P6 alone, on the
+/// starting USV path and without P7, meets the budget; 0 when it already does at the planned
+/// length or does not within [`PROBE_SLOTS`] (P5 then decides). The stages start each hover at
+/// that length and never shorten it, so these are lower bounds on the slots they add.
+pub fn probe_extra_slots(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    hover: &HoverPlan,
+) -> Vec<usize> {
+    let p = &scenario.params;
+    let params = hover_params(p);
+    let mut n_before = 0;
+    let mut out = Vec::with_capacity(hover.points.len());
+    for (e, point) in hover.points.iter().enumerate() {
+        n_before += hover.flying_slots[e];
+        let probe = |slots: usize| {
+            hover_stage(
+                scenario,
+                current,
+                &params,
+                point,
+                point.usv_arrive,
+                slots,
+                n_before as f64 * p.slot,
+            )
+            .probe_excess()
+            .is_ok_and(|x| x <= 1e-6)
+        };
+        let extra = if probe(point.hover_slots) {
+            0
+        } else {
+            (1..=PROBE_SLOTS)
+                .find(|&k| probe(point.hover_slots + k))
+                .unwrap_or(0)
+        };
+        out.push(extra);
+        n_before += point.hover_slots;
+    }
+    out
 }
 
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
-/// planned so far (with the hover being lengthened at hover power) exceeds `cap_j` (J).
+/// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
+/// power) exceeds `cap_j` (J). `probed` are [`probe_extra_slots`] of `hover`, when known.
 pub fn plan_stages_capped(
     scenario: &Scenario,
     current: &dyn CurrentField,
     method: Method,
     mut hover: HoverPlan,
     cap_j: Option<f64>,
+    probed: Option<&[usize]>,
 ) -> Result<Mission, PlanError> {
     let p = &scenario.params;
+    let probed: Vec<usize> = match probed {
+        Some(x) => x.to_vec(),
+        None => probe_extra_slots(scenario, current, &hover),
+    };
     let t_stages = Instant::now();
     let mut slots: Vec<Slot> = Vec::new();
     let mut reports = Vec::new();
@@ -353,7 +475,7 @@ pub fn plan_stages_capped(
         let first_n = slots.len();
         flying_slots(scenario, current, e, &sol, first_n, &mut slots);
         let spent: f64 = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
-            + remaining_bound(scenario, current, &hover, e);
+            + remaining_bound(scenario, current, &hover, &probed, e);
         let over = |stage: usize, energy_j: f64| match cap_j {
             Some(cap) if energy_j > cap => Some(PlanError::Abandoned {
                 stage,
@@ -382,39 +504,25 @@ pub fn plan_stages_capped(
         // Hover e: P5, lengthened by whole slots only if P6 stays over budget.
         let t = Instant::now();
         let point = hover.points[e].clone();
-        let targets: Vec<(usize, Vector2<f64>, f64)> = point
-            .targets
-            .iter()
-            .map(|&k| (k, scenario.targets[k], p.gamma_s_total()))
-            .collect();
-        let mut extra = 0;
         let n_before = slots.len();
-        let hover_params = models::Params {
-            p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
-            ..p.clone()
-        };
-        let stage_of = |slots: usize| HoverStage {
-            params: &hover_params,
-            current,
-            obstacles: &scenario.obstacles,
-            uav: point.position,
-            usv_from: usv_prev,
-            usv_to: point.usv_leave,
-            slots,
-            targets: targets.clone(),
-            start_time: n_before as f64 * p.slot,
+        let hover_params = hover_params(p);
+        let stage_of = |slots: usize| {
+            hover_stage(
+                scenario,
+                current,
+                &hover_params,
+                &point,
+                usv_prev,
+                slots,
+                n_before as f64 * p.slot,
+            )
         };
         // Where P6 alone (no P7) cannot meet the budget in the planned hover but can with up to
         // PROBE_SLOTS more, start there: P5 then succeeds at once instead of after a failed
-        // alternation.
-        let probe = |slots: usize| stage_of(slots).probe_excess().is_ok_and(|x| x <= 1e-6);
-        if !probe(point.hover_slots)
-            && let Some(k) = (1..=PROBE_SLOTS).find(|&k| probe(point.hover_slots + k))
-        {
-            extra = k;
-        }
+        // alternation. The remaining bound already counts those slots.
+        let mut extra = probed[e];
         let solution = loop {
-            let lengthened = extra as f64 * p.slot * p.hover_power();
+            let lengthened = (extra - probed[e]) as f64 * p.slot * p.hover_power();
             if let Some(err) = over(e, spent + lengthened) {
                 return Err(err);
             }

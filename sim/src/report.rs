@@ -150,7 +150,7 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
     if !m.candidates.is_empty() {
         let _ = writeln!(
             out,
-            "candidates (hover plans whose stages were all optimized; the cheapest is kept):"
+            "candidates (P3 estimate, plus the hover slots the P6 probe adds; the cheapest plan is kept):"
         );
         for c in &m.candidates {
             let result = match (&c.energy_kj, &c.error) {
@@ -161,8 +161,8 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
             let mark = if c.chosen { "*" } else { " " };
             let _ = writeln!(
                 out,
-                "  {mark} {:<58} E = {:>3}  P3 {:7.2} kJ  plan {result}",
-                c.label, c.hover_points, c.estimate_kj
+                "  {mark} {:<58} E = {:>3}  P3 {:7.2}  probed {:7.2} kJ  plan {result}",
+                c.label, c.hover_points, c.estimate_kj, c.probed_kj
             );
         }
     }

@@ -438,7 +438,7 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
         let wq = pr.var("w_quad");
         pr.rotated_soc(v(wq), v(tf[e]), vec![v(l[e])]); // L² ≤ w t
         let wc = pr.var("w_cubic");
-        pr.power(1.0 / 3.0, v(wc), v(tf[e]), v(l[e])); // L³ ≤ w t²
+        pr.cube_le(v(l[e]), v(wc), v(tf[e])); // L³ ≤ w t²
         // ξ trick (xi2)-(hov7) in perspective form: t² ≤ ζ s, s² ≤ g(ζ, L).
         let zeta = pr.var("zeta");
         let s = pr.var("s_xi");

@@ -12,7 +12,7 @@
 //!   one), exact, no approximation;
 //! * the induced-power term uses the paper's ξ trick (xi2)–(hov7): `U1 ξ[n]` with
 //!   `1/ξ² ≤ ξ² + ‖v[n]‖²/v0²`, the right-hand side replaced by its first-order lower bound at the
-//!   previous iterate (a power cone `ξ² g ≥ 1`), the parasite term `‖v‖³` by a power cone;
+//!   previous iterate (`ξ² g ≥ 1`), the parasite term `‖v‖³` by [`Problem::cube_le`] (second-order cones);
 //! * the current is evaluated at the previous iterate's USV positions;
 //! * the obstacle keep-out (p0-3) is linearized around the previous iterate (supporting
 //!   half-planes), softened by slacks with an exact penalty so that a start that crosses an
@@ -191,7 +191,7 @@ impl FlyingStage<'_> {
                 pr.le(v(speed), c(vt.min(p.v_uav_max)));
             }
             let cube = pr.var("speed_cubed");
-            pr.power(1.0 / 3.0, v(cube), c(1.0), v(speed)); // speed³ ≤ cube
+            pr.cube_le(v(speed), v(cube), c(1.0)); // speed³ ≤ cube
             // ξ trick: ξ² g ≥ 1 with g the lower bound of ξ² + ‖v‖²/v0² at the previous iterate.
             let v0 = (x.uav[n] - x.uav[n - 1]) / dt;
             let xi0 = induced_factor(p, v0.norm());
@@ -200,7 +200,7 @@ impl FlyingStage<'_> {
                 + (vel[0].clone() * (2.0 * v0.x) + vel[1].clone() * (2.0 * v0.y)
                     - v0.norm_squared())
                     * (1.0 / (p.v0 * p.v0));
-            pr.power(2.0 / 3.0, v(xi), g, c(1.0));
+            pr.cube_le(c(1.0), g, v(xi)); // 1 ≤ g ξ²
             pr.minimize(&((v(cube) * c3 + v(xi) * p.u1) * (dt * scale)));
             pr.minimize_square(u_quad * dt * scale, &vel[0]);
             pr.minimize_square(u_quad * dt * scale, &vel[1]);
