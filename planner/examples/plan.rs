@@ -1,29 +1,65 @@
-//! Plans one built-in scenario with the proposed method and prints the time per call.
-//! `cargo run --release -p planner --example plan -- paper-default [repeats]`; used to profile
-//! the planner without the simulator's dependencies.
+//! Plans one built-in scenario with the proposed method and prints the time of each plan and
+//! what became of every candidate. Used to profile the planner without the simulator's
+//! dependencies:
+//!
+//! `cargo run --release -p planner --example plan -- paper-default [repeats] [layout seeds...]`
+//!
+//! With layout seeds, the scenario's target generator is redrawn with each seed (as a Monte
+//! Carlo run does) and each layout is planned `repeats` times.
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let name = args.next().unwrap_or_else(|| "paper-default".into());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
-    let scenario = match scenarios::builtin(&name) {
-        Ok(b) => b.scenario,
+    let seeds: Vec<u64> = args.filter_map(|s| s.parse().ok()).collect();
+    let def = match scenarios::builtin(&name) {
+        Ok(d) => d,
         Err(e) => {
             eprintln!("{e}");
             std::process::exit(2);
         }
     };
-    for _ in 0..repeats {
-        let t = std::time::Instant::now();
-        match planner::plan(&scenario) {
-            Ok(m) => println!(
-                "{name}: {:.2} kJ in {:.1} ms",
-                m.plan.energy_kj.total,
-                t.elapsed().as_secs_f64() * 1e3
-            ),
-            Err(e) => {
-                eprintln!("{name}: {e}");
-                std::process::exit(1);
+    let layouts: Vec<(String, models::Scenario)> = if seeds.is_empty() {
+        vec![(name.clone(), def.scenario.clone())]
+    } else {
+        seeds
+            .iter()
+            .map(|&seed| {
+                let mut s = def.scenario.clone();
+                s.targets = def.layout.with_seed(seed).generate();
+                (format!("{name} (layout {seed})"), s)
+            })
+            .collect()
+    };
+    for (label, scenario) in &layouts {
+        for _ in 0..repeats {
+            let t = std::time::Instant::now();
+            match planner::plan(scenario) {
+                Ok(m) => {
+                    let ms = t.elapsed().as_secs_f64() * 1e3;
+                    let s = &m.plan.solve_ms;
+                    println!(
+                        "{label}: {:.2} kJ in {ms:.1} ms (cluster {:.1}, refine {:.1}, stages {:.1})",
+                        m.plan.energy_kj.total, s.cluster, s.refine, s.stages
+                    );
+                    for c in &m.candidates {
+                        println!(
+                            "  {} {:<62} P3 {:7.2} probed {:7.2} -> {}",
+                            if c.chosen { "*" } else { " " },
+                            c.label,
+                            c.estimate_kj,
+                            c.probed_kj,
+                            c.energy_kj.map_or_else(
+                                || c.error.clone().unwrap_or_default(),
+                                |e| format!("{e:.2} kJ")
+                            )
+                        );
+                    }
+                }
+                Err(e) => {
+                    eprintln!("{label}: {e}");
+                    std::process::exit(1);
+                }
             }
         }
     }

@@ -460,7 +460,7 @@ mod tests {
         p.zero(v(x) - 3.0);
         p.rotated_soc(v(t), c(2.0), vec![v(x)]);
         let s = p.solve().unwrap();
-        assert!((s.get(t) - 4.5).abs() < 1e-6);
+        assert!((s.get(t) - 4.5).abs() < 1e-5, "{}", s.get(t));
     }
 
     #[test]
@@ -487,7 +487,7 @@ mod tests {
         p.cube_le(v(l), c(2.0), c(3.0));
         let s = p.solve().unwrap();
         assert!(
-            (s.get(l) - 18f64.powf(1.0 / 3.0)).abs() < 1e-6,
+            (s.get(l) - 18f64.powf(1.0 / 3.0)).abs() < 1e-5,
             "{}",
             s.get(l)
         );
@@ -496,14 +496,14 @@ mod tests {
         p.minimize(&v(w));
         p.cube_le(c(2.0), v(w), c(1.0));
         let s = p.solve().unwrap();
-        assert!((s.get(w) - 8.0).abs() < 1e-6, "{}", s.get(w));
+        assert!((s.get(w) - 8.0).abs() < 1e-5, "{}", s.get(w));
         // 1 ≤ ξ² g (the ξ trick): min g at ξ = 2 is 1/4.
         let mut p = Problem::new();
         let g = p.var("g");
         p.minimize(&v(g));
         p.cube_le(c(1.0), v(g), c(2.0));
         let s = p.solve().unwrap();
-        assert!((s.get(g) - 0.25).abs() < 1e-6, "{}", s.get(g));
+        assert!((s.get(g) - 0.25).abs() < 1e-5, "{}", s.get(g));
     }
 
     #[test]

@@ -381,10 +381,12 @@ fn hover_params(p: &models::Params) -> models::Params {
     }
 }
 
-/// For each hover of `hover`, the slots (0 to [`PROBE_SLOTS`]) to add so that P6 alone, on the
-/// starting USV path and without P7, meets the budget; 0 when it already does at the planned
-/// length or does not within [`PROBE_SLOTS`] (P5 then decides). The stages start each hover at
-/// that length and never shorten it, so these are lower bounds on the slots they add.
+/// For each hover of `hover`, the fewest slots to add so that P6 alone, on the starting USV
+/// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
+/// [`MAX_EXTRA_HOVER_SLOTS`] and bisecting between the last failure and the first success; 0
+/// when no length up to that passes (P5 then decides). The stages start each hover at that
+/// length and never shorten it, so these are lower bounds on the slots they add; and P5, whose
+/// alternation only accepts steps that lower P6's excess, then meets the budget at once.
 pub fn probe_extra_slots(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -396,30 +398,52 @@ pub fn probe_extra_slots(
     let mut out = Vec::with_capacity(hover.points.len());
     for (e, point) in hover.points.iter().enumerate() {
         n_before += hover.flying_slots[e];
-        let probe = |slots: usize| {
+        let probe = |extra: usize| {
             hover_stage(
                 scenario,
                 current,
                 &params,
                 point,
                 point.usv_arrive,
-                slots,
+                point.hover_slots + extra,
                 n_before as f64 * p.slot,
             )
-            .probe_excess()
-            .is_ok_and(|x| x <= 1e-6)
+            .probe_feasible()
+            .unwrap_or(false)
         };
-        let extra = if probe(point.hover_slots) {
-            0
-        } else {
-            (1..=PROBE_SLOTS)
-                .find(|&k| probe(point.hover_slots + k))
-                .unwrap_or(0)
-        };
-        out.push(extra);
+        out.push(least_passing(probe));
         n_before += point.hover_slots;
     }
     out
+}
+
+/// The least `k` in `0..=MAX_EXTRA_HOVER_SLOTS` with `pass(k)`, searched one by one up to
+/// [`PROBE_SLOTS`], then by doubling and bisection (assuming `pass` is monotone there); 0 when
+/// none passes.
+fn least_passing(pass: impl Fn(usize) -> bool) -> usize {
+    if let Some(k) = (0..=PROBE_SLOTS).find(|&k| pass(k)) {
+        return k;
+    }
+    let (mut fail, mut ok) = (PROBE_SLOTS, None);
+    let mut k = PROBE_SLOTS + 1;
+    while k <= MAX_EXTRA_HOVER_SLOTS {
+        if pass(k) {
+            ok = Some(k);
+            break;
+        }
+        fail = k;
+        k *= 2;
+    }
+    let Some(mut ok) = ok else { return 0 };
+    while ok - fail > 1 {
+        let mid = (fail + ok) / 2;
+        if pass(mid) {
+            ok = mid;
+        } else {
+            fail = mid;
+        }
+    }
+    ok
 }
 
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
@@ -517,9 +541,9 @@ pub fn plan_stages_capped(
                 n_before as f64 * p.slot,
             )
         };
-        // Where P6 alone (no P7) cannot meet the budget in the planned hover but can with up to
-        // PROBE_SLOTS more, start there: P5 then succeeds at once instead of after a failed
-        // alternation. The remaining bound already counts those slots.
+        // Where P6 alone (no P7) cannot meet the budget in the planned hover, start at the
+        // length where it can: P5 then succeeds at once instead of after failed alternations.
+        // The remaining bound already counts those slots.
         let mut extra = probed[e];
         let solution = loop {
             let lengthened = (extra - probed[e]) as f64 * p.slot * p.hover_power();
@@ -595,4 +619,27 @@ pub fn plan_stages_capped(
         stages: reports,
         candidates: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn least_passing_finds_the_threshold_of_a_monotone_test() {
+        for t in 0..=MAX_EXTRA_HOVER_SLOTS {
+            let calls = std::cell::Cell::new(0);
+            let k = least_passing(|k| {
+                calls.set(calls.get() + 1);
+                k >= t
+            });
+            assert_eq!(k, t);
+            assert!(
+                calls.get() <= PROBE_SLOTS + 1 + 2 * 8,
+                "{t}: {} calls",
+                calls.get()
+            );
+        }
+        assert_eq!(least_passing(|_| false), 0);
+    }
 }

@@ -91,8 +91,13 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
                 ol.rate_outage_slots.mean
             );
         }
+        let timings = if s.timing.is_some() {
+            ", timings.csv"
+        } else {
+            ""
+        };
         println!(
-            "wrote {}/{{runs.csv, summary.json, overrun.svg}}",
+            "wrote {}/{{runs.csv, summary.json, overrun.svg{timings}}}",
             out.display()
         );
         if s.planned_runs == 0 {
@@ -142,6 +147,12 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
                 s.runs,
                 s.runs as f64 / secs
             );
+            if let Some(t) = &s.timing {
+                println!(
+                    "per run (mean of {}): plan {:.0} ms, closed loop {:.0} ms (replan {:.2} ms per slot)",
+                    t.runs, t.plan_ms, t.loop_ms, t.replan_ms
+                );
+            }
             report(&s, &out)
         }
         Err(e) => fail(EXIT_FAILED, &e),

@@ -143,7 +143,13 @@ pub struct Row {
     pub plan_ms: f64,
     /// Replan p99 (ms); not written to `runs.csv`.
     pub replan_p99_ms: f64,
+    /// Replan mean (ms); not written to `runs.csv`.
+    pub replan_mean_ms: f64,
+    /// Closed-loop simulation wall time (ms, replans included); not written to `runs.csv`.
+    pub loop_ms: f64,
 }
+
+const TIMINGS_HEADER: &str = "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms";
 
 const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,error";
 
@@ -214,12 +220,17 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         error: String::new(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,
+        replan_mean_ms: 0.0,
+        loop_ms: 0.0,
     };
     if let Err(e) = s.validate() {
         row.error = e.to_string();
         return row;
     }
-    let mission = match planner::plan(&s) {
+    let t_plan = std::time::Instant::now();
+    let planned = planner::plan(&s);
+    row.plan_ms = t_plan.elapsed().as_secs_f64() * 1e3;
+    let mission = match planned {
         Ok(m) => m,
         Err(e) => {
             row.error = e.to_string();
@@ -257,8 +268,9 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
     row.targets_short = closed.targets_short;
     row.collisions = closed.collisions;
     row.slots = closed.slots;
-    row.plan_ms = mission.plan.solve_ms.total;
     row.replan_p99_ms = closed.replan_ms.p99;
+    row.replan_mean_ms = closed.replan_ms.mean;
+    row.loop_ms = closed.loop_ms;
     if compare_open_loop {
         let open_options = RunOptions {
             replan: false,
@@ -338,6 +350,23 @@ pub struct StudySummary {
     pub open_loop: Option<OpenLoopSummary>,
     /// The failures: run and reason.
     pub failures: Vec<(usize, String)>,
+    /// Wall-clock times of the runs done by this call (not in `summary.json`, which does not
+    /// depend on the machine; per run in `timings.csv`).
+    #[serde(skip)]
+    pub timing: Option<StudyTiming>,
+}
+
+/// Mean wall-clock times of a study's runs (ms).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StudyTiming {
+    /// Runs timed.
+    pub runs: usize,
+    /// Planning (hover selection and every stage).
+    pub plan_ms: f64,
+    /// Closed-loop simulation, replans included.
+    pub loop_ms: f64,
+    /// In-loop replan, per slot.
+    pub replan_ms: f64,
 }
 
 /// Open-loop figures of a study.
@@ -399,6 +428,7 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
             .filter(|r| !r.error.is_empty())
             .map(|r| (r.run, r.error.clone()))
             .collect(),
+        timing: None,
     }
 }
 
@@ -458,6 +488,8 @@ fn parse_row(line: &str) -> Option<Row> {
         error: error.trim_end_matches('"').to_string(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,
+        replan_mean_ms: 0.0,
+        loop_ms: 0.0,
     })
 }
 
@@ -522,6 +554,21 @@ pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, S
         .open(&part)
         .map_err(|e| format!("{}: {e}", part.display()))?;
     let sink = Mutex::new(file);
+    // Timings are machine-dependent, so they stay out of runs.csv; appended per run too.
+    let timings_path = out.join("timings.csv");
+    let fresh_timings = !options.resume || !timings_path.exists();
+    let mut timings = std::fs::OpenOptions::new()
+        .create(true)
+        .append(!fresh_timings)
+        .write(true)
+        .truncate(fresh_timings)
+        .open(&timings_path)
+        .map_err(|e| format!("{}: {e}", timings_path.display()))?;
+    if fresh_timings {
+        writeln!(timings, "{TIMINGS_HEADER}")
+            .map_err(|e| format!("{}: {e}", timings_path.display()))?;
+    }
+    let timings = Mutex::new(timings);
     let bar = if options.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
         indicatif::ProgressBar::new(todo.len() as u64)
     } else {
@@ -531,7 +578,7 @@ pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, S
         .num_threads(options.jobs.max(1))
         .build()
         .map_err(|e| e.to_string())?;
-    let fresh: Vec<(usize, String)> = pool.install(|| {
+    let fresh: Vec<(usize, String, [f64; 3])> = pool.install(|| {
         todo.par_iter()
             .map(|&i| {
                 let row = run_one(def, options.seed, i, options.compare_open_loop);
@@ -540,14 +587,30 @@ pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, S
                     let _ = writeln!(f, "{line}");
                     let _ = f.flush();
                 }
+                if let Ok(mut f) = timings.lock() {
+                    let _ = writeln!(
+                        f,
+                        "{i},{:.3},{:.3},{:.3},{:.3}",
+                        row.plan_ms, row.loop_ms, row.replan_mean_ms, row.replan_p99_ms
+                    );
+                }
                 bar.inc(1);
-                (i, line)
+                (i, line, [row.plan_ms, row.loop_ms, row.replan_mean_ms])
             })
             .collect()
     });
     bar.finish_and_clear();
-    done.extend(fresh);
-    let summary = finish(out, &def.scenario.name, &done)?;
+    let timed = fresh.len();
+    let mean = |k: usize| fresh.iter().map(|f| f.2[k]).sum::<f64>() / timed.max(1) as f64;
+    let timing = (timed > 0).then(|| StudyTiming {
+        runs: timed,
+        plan_ms: mean(0),
+        loop_ms: mean(1),
+        replan_ms: mean(2),
+    });
+    done.extend(fresh.into_iter().map(|(i, line, _)| (i, line)));
+    let mut summary = finish(out, &def.scenario.name, &done)?;
+    summary.timing = timing;
     let _ = std::fs::remove_file(&part);
     Ok(summary)
 }

@@ -59,8 +59,9 @@ pub struct FlyingStage<'a> {
     pub start_time: f64,
     /// SCA iteration cap ([`MAX_ITERATIONS`] when planning; fewer in the in-loop replanner).
     pub max_iterations: usize,
-    /// Speed cap of the last slot (m/s), so that a vehicle with finite acceleration can stop at
-    /// the hover point; `None` (the paper's model) leaves only `v_uav_max`.
+    /// Speed cap of the last slot (m/s), and `k` times it on the `k`-th slot from the end, so
+    /// that a vehicle with finite acceleration can stop at the hover point; `None` (the paper's
+    /// model) leaves only `v_uav_max`.
     pub terminal_speed: Option<f64>,
     /// Keep the UAV on its initial path (the leader-follower baseline: the UAV's trajectory is
     /// planned first, the USV follows it).
@@ -185,10 +186,14 @@ impl FlyingStage<'_> {
             let speed = pr.var("speed");
             pr.soc(vec![v(speed), vel[0].clone(), vel[1].clone()]);
             pr.le(v(speed), c(p.v_uav_max)); // (p18h)
-            if n == n_slots
-                && let Some(vt) = self.terminal_speed
-            {
-                pr.le(v(speed), c(vt.min(p.v_uav_max)));
+            // Arrival ramp: the k-th slot from the end at most k times the terminal speed, so
+            // that a vehicle with finite acceleration slows down on the way in rather than
+            // turning hard in the last slot.
+            if let Some(vt) = self.terminal_speed {
+                let cap = vt * (n_slots - n + 1) as f64;
+                if cap < p.v_uav_max {
+                    pr.le(v(speed), c(cap));
+                }
             }
             let cube = pr.var("speed_cubed");
             pr.cube_le(v(speed), v(cube), c(1.0)); // speed³ ≤ cube

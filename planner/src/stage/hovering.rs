@@ -243,24 +243,51 @@ impl HoverStage<'_> {
             .collect()
     }
 
-    /// The budget excess (W, worst slot) of P6 on the better starting USV path, without the
-    /// alternation: a quick, pessimistic check of whether the hover is long enough (P7 can only
-    /// lower it).
-    pub fn probe_excess(&self) -> Result<f64, HoverError> {
-        let (_, _, eval) = self.best_start()?;
-        Ok(eval.beams.iter().map(|b| b.excess).fold(0.0, f64::max))
+    /// Whether P6 alone, without the alternation, meets the budget in every slot on one of the
+    /// two starting USV paths (the polar arc or the straight line): a quick, pessimistic check
+    /// of whether the hover is long enough (P7 can only lower the excess). A path is dropped at
+    /// its first slot over budget, so a failing check costs few solves.
+    pub fn probe_feasible(&self) -> Result<bool, HoverError> {
+        let q = at_altitude(self.params, &self.uav);
+        'paths: for path in self.start_paths() {
+            let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
+            for n in 1..=self.slots {
+                let b = solve_slot(
+                    self.params,
+                    &q,
+                    &path[n],
+                    &plan[n - 1],
+                    Budget::Soft {
+                        penalty: EXCESS_PENALTY,
+                    },
+                )
+                .map_err(|source| HoverError::Solve {
+                    subproblem: "P6 (beams)",
+                    source,
+                })?;
+                if b.excess > 1e-6 {
+                    continue 'paths;
+                }
+            }
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// The two starting USV paths: the polar arc and the straight line.
+    fn start_paths(&self) -> [Vec<Vector2<f64>>; 2] {
+        let n = self.slots;
+        let line: Vec<Vector2<f64>> = (0..=n)
+            .map(|i| self.usv_from + (self.usv_to - self.usv_from) * (i as f64 / n as f64))
+            .collect();
+        [self.initial_path(), line]
     }
 
     /// The better of the polar arc and the straight line (a USV that crosses the hover point on
     /// its way is better off sailing straight), with its schedule and evaluation.
     fn best_start(&self) -> Result<Start, HoverError> {
-        let arc = self.initial_path();
-        let n = self.slots;
-        let line: Vec<Vector2<f64>> = (0..=n)
-            .map(|i| self.usv_from + (self.usv_to - self.usv_from) * (i as f64 / n as f64))
-            .collect();
         let mut best: Option<Start> = None;
-        for path in [arc, line] {
+        for path in self.start_paths() {
             let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
             let eval = self.evaluate(&path, &plan)?;
             if best.as_ref().is_none_or(|b| eval.objective < b.2.objective) {
