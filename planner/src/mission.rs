@@ -162,12 +162,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         })
         .collect();
     let mut order: Vec<usize> = (0..list.len()).collect();
-    order.sort_by(|&a, &b| {
-        (list[a].rank, probed_j[a])
-            .partial_cmp(&(list[b].rank, probed_j[b]))
-            .unwrap_or(std::cmp::Ordering::Equal)
-            .then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| probed_j[a].total_cmp(&probed_j[b]).then(a.cmp(&b)));
     // In that order until one plans completely; the rest then in parallel, each under the cap
     // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
     // is already at the cap is skipped. That is a heuristic, not a bound (P4 and P5 can end a

@@ -21,8 +21,9 @@
 //! section 7). Straight above a target (distance H, the USV at a stand-off) sensing is cheap,
 //! which is why the held and near-above candidates exist; the near-above one usually wins.
 //!
-//! [`crate::mission::plan`] plans the candidates' stages in [`Candidate::rank`] order, each
-//! abandoned once it costs more than a cheaper complete plan, and keeps the cheapest.
+//! [`crate::mission::plan`] ranks the candidates by P3's estimate plus the hover slots a P6 probe
+//! adds, plans them in that order, skips or abandons each once it costs more than a cheaper
+//! complete plan, and keeps the cheapest.
 
 use super::cluster::{cluster, cluster_with_count, initial_count};
 use super::plan::{HoverOptions, HoverPlan, Prepared, finish, finish_capped, prepare};
@@ -69,10 +70,6 @@ pub struct Candidate {
     pub hover: HoverPlan,
     /// Whether its hover points were held at their starts.
     pub held: bool,
-    /// Planning priority, lowest first (each rank by estimate): 0 for the held and near-above
-    /// candidates, whose P3 estimates are the most reliable, so the first complete plan is
-    /// usually the cheapest and the others are abandoned early; 1 for the rest.
-    pub rank: u8,
 }
 
 /// The candidates of the proposed method (see the module documentation), P3 refined, in a
@@ -171,12 +168,7 @@ pub fn candidates(
         .into_par_iter()
         .map(|(label, pr, o)| {
             let held = pr.is_held();
-            finish(scenario, current, &o, pr).map(|hover| Candidate {
-                label,
-                hover,
-                held,
-                rank: if held { 0 } else { 1 },
-            })
+            finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held })
         })
         .collect();
     // Near above every target: P3 from the held plan's solution, so never worse than it.
@@ -193,7 +185,6 @@ pub fn candidates(
             label: format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target"),
             hover,
             held: false,
-            rank: 0,
         }));
     }
     let t2 = Instant::now();
@@ -213,13 +204,11 @@ pub fn candidates(
             }
         }
     }
-    // By rank, each rank by estimate.
+    // By estimate (the planner re-ranks them with the P6 probe).
     out.sort_by(|a, b| {
-        a.rank.cmp(&b.rank).then(
-            a.hover
-                .estimated_energy_j
-                .total_cmp(&b.hover.estimated_energy_j),
-        )
+        a.hover
+            .estimated_energy_j
+            .total_cmp(&b.hover.estimated_energy_j)
     });
     match (out.is_empty(), first_error) {
         (true, Some(e)) => Err(e),
