@@ -38,9 +38,22 @@ fn main() {
                 Ok(m) => {
                     let ms = t.elapsed().as_secs_f64() * 1e3;
                     let s = &m.plan.solve_ms;
+                    let mode_ms = |mode: planner::plan::Mode| -> f64 {
+                        m.stages
+                            .iter()
+                            .filter(|r| r.mode == mode)
+                            .map(|r| r.solve_ms)
+                            .sum()
+                    };
                     println!(
-                        "{label}: {:.2} kJ in {ms:.1} ms (cluster {:.1}, refine {:.1}, stages {:.1})",
-                        m.plan.energy_kj.total, s.cluster, s.refine, s.stages
+                        "{label}: {:.2} kJ in {ms:.1} ms (cluster {:.1}, refine {:.1}, stages {:.1}; \
+                         the kept plan's flying {:.1}, hovering {:.1})",
+                        m.plan.energy_kj.total,
+                        s.cluster,
+                        s.refine,
+                        s.stages,
+                        mode_ms(planner::plan::Mode::Flying),
+                        mode_ms(planner::plan::Mode::Hovering)
                     );
                     for c in &m.candidates {
                         println!(

@@ -1,7 +1,7 @@
 //! The in-loop replanner: at every slot the simulator measures both vehicles and asks for the
 //! next slot's set-points and beams. The rest of the current stage is re-solved from the
 //! measured state to the stage's fixed end, warm-started from the previous solution: P4 while
-//! flying; P7 (one trust-region step over the rest of the hover, priced by P6's duals) and P6
+//! flying (over at most [`MPC_HORIZON`] slots, to the offline plan's positions there); P7 (one trust-region step over the rest of the hover, priced by P6's duals) and P6
 //! (the current slot) while hovering. Hover points, order and stage timing stay as planned.
 //!
 //! Sensing adapts to what was achieved: a target's per-slot SINR targets are its planned shares
@@ -30,6 +30,11 @@ use std::time::Instant;
 /// SCA iterations of an in-loop P4 re-solve.
 pub const MPC_ITERATIONS: usize = 4;
 
+/// Default look-ahead (slots) of an in-loop P4 re-solve: long enough to recover a tracking
+/// error of a few metres within the UAV's and USV's speed limits, short enough that a replan
+/// costs a few milliseconds however long the leg.
+pub const MPC_HORIZON: usize = 10;
+
 /// Options of the replanner.
 #[derive(Debug, Clone, Copy)]
 pub struct MpcOptions {
@@ -44,6 +49,9 @@ pub struct MpcOptions {
     /// Speed cap (m/s) of the last slot of a flying stage, so that the UAV can stop at the
     /// hover point (the plan's model has no acceleration limit; the physics does).
     pub arrival_speed: f64,
+    /// Slots a flying re-solve looks ahead: beyond them the offline plan's positions stand, so
+    /// the re-solve ends at the plan's positions `horizon` slots on (or at the stage's end).
+    pub horizon: usize,
 }
 
 impl Default for MpcOptions {
@@ -54,6 +62,7 @@ impl Default for MpcOptions {
             usv_tolerance: 1.5,
             hover_trust: 0.5,
             arrival_speed: 4.0,
+            horizon: MPC_HORIZON,
         }
     }
 }
@@ -106,8 +115,9 @@ pub struct Mpc<'a> {
     spans: Vec<Span>,
     /// Planned per-slot sensing SINR of each target (from the offline beams).
     planned_share: Vec<BTreeMap<usize, f64>>,
-    /// Warm start: the remaining trajectory of the previous re-solve.
-    previous: Option<FlyingTrajectory>,
+    /// Warm start: the first slot of the stage and the remaining trajectory of the previous
+    /// re-solve.
+    previous: Option<(usize, FlyingTrajectory)>,
     /// P6 prices (∂power/∂b) of the remaining hover slots.
     prices: BTreeMap<usize, Vector2<f64>>,
 }
@@ -241,17 +251,36 @@ impl<'a> Mpc<'a> {
         let s = self.scenario;
         let p = &s.params;
         let dt = p.slot;
-        let remaining = span.last - n + 1;
-        let (q_end, b_end) = self.pos(span.last);
-        // Warm start: the previous solution without its first step, else the offline plan.
+        // The re-solve covers slots n..=last: to the stage's end, or `horizon` slots on to the
+        // offline plan's positions there.
+        let last = span.last.min(n - 1 + self.options.horizon.max(1));
+        let arriving = last == span.last;
+        let remaining = last - n + 1;
+        let (q_end, b_end) = self.pos(last);
+        // Warm start: the previous solution without its first step (extended by the plan's
+        // next positions when the horizon moved on), else the offline plan.
         let mut init = match self.previous.take() {
-            Some(prev) if prev.uav.len() == remaining + 2 => FlyingTrajectory {
-                uav: prev.uav[1..].to_vec(),
-                usv: prev.usv[1..].to_vec(),
-            },
+            Some((first, prev))
+                if first == span.first
+                    && prev.uav.len() >= 2
+                    && prev.uav.len() <= remaining + 2 =>
+            {
+                let mut t = FlyingTrajectory {
+                    uav: prev.uav[1..].to_vec(),
+                    usv: prev.usv[1..].to_vec(),
+                };
+                while t.uav.len() < remaining + 1 {
+                    let m = n - 1 + t.uav.len();
+                    t.uav.push(self.pos(m).0);
+                    t.usv.push(self.pos(m).1);
+                }
+                *t.uav.last_mut().expect("non-empty") = q_end;
+                *t.usv.last_mut().expect("non-empty") = b_end;
+                t
+            }
             _ => FlyingTrajectory {
-                uav: (n - 1..=span.last).map(|m| self.pos(m).0).collect(),
-                usv: (n - 1..=span.last).map(|m| self.pos(m).1).collect(),
+                uav: (n - 1..=last).map(|m| self.pos(m).0).collect(),
+                usv: (n - 1..=last).map(|m| self.pos(m).1).collect(),
             },
         };
         init.uav[0] = uav;
@@ -273,7 +302,7 @@ impl<'a> Mpc<'a> {
                 slots: remaining,
                 start_time: (n - 1) as f64 * dt,
                 max_iterations: MPC_ITERATIONS,
-                terminal_speed: Some(self.options.arrival_speed),
+                terminal_speed: arriving.then_some(self.options.arrival_speed),
                 fixed_uav: false,
             };
             // The arrival cap may not fit a vehicle that is behind; then solve without it.
@@ -294,7 +323,7 @@ impl<'a> Mpc<'a> {
         let margin = 10f64.powf(self.options.link_margin_db / 10.0);
         let power = (comm_power_for_distance(p, distance(&q3, &b1)) * margin).min(p.p_max);
         let w = mrt_beam(&a, power);
-        self.previous = Some(traj);
+        self.previous = Some((span.first, traj));
         Ok(Command {
             uav_velocity: (q1 - uav) / dt,
             usv_velocity: (b1 - usv) / dt,

@@ -209,17 +209,16 @@ impl FlyingStage<'_> {
             pr.minimize(&((v(cube) * c3 + v(xi) * p.u1) * (dt * scale)));
             pr.minimize_square(u_quad * dt * scale, &vel[0]);
             pr.minimize_square(u_quad * dt * scale, &vel[1]);
-            // Communication power: ‖q − b‖² + H² ≤ sqrt(K) s, s² ≤ p_c ≤ p_max (p0-1), (p0-8).
-            let pc = pr.var("p_c");
+            // Communication power p_c = s²: ‖q − b‖² + H² ≤ sqrt(K) s, s ≤ sqrt(p_max) (p0-1),
+            // (p0-8); s² enters the objective directly.
             let s = pr.var("sqrt_p_c");
-            pr.rotated_soc(v(pc), c(1.0), vec![v(s)]);
-            pr.le(v(pc), c(p.p_max));
+            pr.le(v(s), c(p.p_max.sqrt()));
             let off = [
                 q[n][0].clone() - b[n][0].clone(),
                 q[n][1].clone() - b[n][1].clone(),
             ];
             pr.rotated_soc(v(s) * sqrt_k - h2, c(1.0), off.to_vec());
-            pr.minimize(&(v(pc) * (dt * scale)));
+            pr.minimize_square(dt * scale, &v(s));
             // USV: speed limit and energy α ‖Δb/δ − v_w(b^κ[n])‖² δ (h111).
             let w = self.current.velocity_at(&x.usv[n], t);
             super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
