@@ -83,6 +83,16 @@ pub enum PlanError {
         /// The cheaper plan's energy (kJ).
         cap_kj: f64,
     },
+    /// A candidate with a hover that P6 alone meets at no length up to
+    /// [`MAX_EXTRA_HOVER_SLOTS`] more slots, skipped because another plan is complete.
+    #[error(
+        "stage {stage} (hovering): P6 alone meets p_max at no hover length up to \
+         {MAX_EXTRA_HOVER_SLOTS} more slots; skipped, another plan is complete"
+    )]
+    Unpromising {
+        /// Stage index.
+        stage: usize,
+    },
 }
 
 /// What one stage's solvers did.
@@ -129,8 +139,9 @@ pub struct CandidateReport {
     /// P3's estimate χ_Δ (kJ).
     pub estimate_kj: f64,
     /// P3's estimate plus the hover slots the P6 probe adds ([`probe_extra_slots`]) at hover
-    /// power (kJ): the figure candidates are ranked and skipped by.
-    pub probed_kj: f64,
+    /// power (kJ): the figure candidates are ranked and skipped by; `None` when P3's estimate
+    /// alone was enough to skip the candidate (probing only adds).
+    pub probed_kj: Option<f64>,
     /// The complete plan's energy (kJ), or `None` when its stages failed.
     pub energy_kj: Option<f64>,
     /// The stage error, if any.
@@ -138,6 +149,9 @@ pub struct CandidateReport {
     /// Whether this candidate's plan was kept.
     pub chosen: bool,
 }
+
+/// A candidate's probed figure (J), when known, and its planning result.
+type Attempt = (Option<f64>, Result<Mission, PlanError>);
 
 /// Plans a scenario with the paper's method: the stages of every candidate hover plan
 /// ([`crate::hover::select`]) are optimized (in parallel) and the complete plan of least energy
@@ -150,55 +164,119 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     // P3 ignores the sensing beams' interference with the link (SPEC.md section 7), so hovers
     // it plans too short are lengthened by the stages; the P6 probe finds most of that cheaply
     // and, added to P3's estimate, ranks the candidates far closer to their planned energies.
-    let probed: Vec<Vec<usize>> = list
-        .par_iter()
-        .map(|c| probe_extra_slots(scenario, &scenario.current, &c.hover))
-        .collect();
-    let probed_j: Vec<f64> = list
-        .iter()
-        .zip(&probed)
-        .map(|(c, x)| {
-            c.hover.estimated_energy_j + x.iter().sum::<usize>() as f64 * p.slot * p.hover_power()
+    // Probing only adds, so candidates are probed in order of P3's estimate (as many at a time
+    // as there are threads) until that estimate reaches the least probed figure: the others
+    // cannot come first, and are probed later only if they are planned at all.
+    let figure = |i: usize, x: &[Option<usize>]| {
+        list[i].hover.estimated_energy_j
+            + x.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power()
+    };
+    // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV), so such a
+    // candidate comes after the others and is dropped once another plan is complete.
+    let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
+    let probe = |i: usize| probe_extra_slots(scenario, &scenario.current, &list[i].hover);
+    let mut by_estimate: Vec<usize> = (0..list.len()).collect();
+    by_estimate.sort_by(|&a, &b| {
+        list[a]
+            .hover
+            .estimated_energy_j
+            .total_cmp(&list[b].hover.estimated_energy_j)
+            .then(a.cmp(&b))
+    });
+    let mut probed: Vec<Option<Vec<Option<usize>>>> = vec![None; list.len()];
+    let mut least = f64::INFINITY;
+    for chunk in by_estimate.chunks(rayon::current_num_threads().max(1)) {
+        let chunk: Vec<usize> = chunk
+            .iter()
+            .copied()
+            .filter(|&i| list[i].hover.estimated_energy_j < least)
+            .collect();
+        if chunk.is_empty() {
+            break;
+        }
+        let done: Vec<(usize, Vec<Option<usize>>)> =
+            chunk.par_iter().map(|&i| (i, probe(i))).collect();
+        for (i, x) in done {
+            if hopeless(&x).is_none() {
+                least = least.min(figure(i, &x));
+            }
+            probed[i] = Some(x);
+        }
+    }
+    let probed_j: Vec<f64> = (0..list.len())
+        .map(|i| {
+            probed[i]
+                .as_ref()
+                .map_or(list[i].hover.estimated_energy_j, |x| figure(i, x))
         })
         .collect();
     let mut order: Vec<usize> = (0..list.len()).collect();
-    order.sort_by(|&a, &b| probed_j[a].total_cmp(&probed_j[b]).then(a.cmp(&b)));
+    let last_resort = |i: usize| probed[i].as_ref().is_some_and(|x| hopeless(x).is_some());
+    order.sort_by(|&a, &b| {
+        last_resort(a)
+            .cmp(&last_resort(b))
+            .then(probed_j[a].total_cmp(&probed_j[b]))
+            .then(a.cmp(&b))
+    });
     // In that order until one plans completely; the rest then in parallel, each under the cap
     // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
     // is already at the cap is skipped. That is a heuristic, not a bound (P4 and P5 can end a
     // little below the estimate), so the skip is reported as an abandonment with its figure.
-    let attempt = |i: usize, cap: Option<f64>| match cap {
-        Some(cap_j) if probed_j[i] >= cap_j => Err(PlanError::Abandoned {
+    let attempt = |i: usize, cap: Option<f64>| -> Attempt {
+        let skip = |figure_j: f64, cap_j: f64| PlanError::Abandoned {
             stage: 0,
-            energy_kj: probed_j[i] / 1e3,
+            energy_kj: figure_j / 1e3,
             cap_kj: cap_j / 1e3,
-        }),
-        _ => plan_stages_capped(
+        };
+        if let Some(cap_j) = cap
+            && probed_j[i] >= cap_j
+        {
+            return (
+                probed[i].as_ref().map(|_| probed_j[i]),
+                Err(skip(probed_j[i], cap_j)),
+            );
+        }
+        let x = probed[i].clone().unwrap_or_else(|| probe(i));
+        let figure_j = figure(i, &x);
+        if let Some(cap_j) = cap {
+            if figure_j >= cap_j {
+                return (Some(figure_j), Err(skip(figure_j, cap_j)));
+            }
+            if let Some(stage) = hopeless(&x) {
+                return (Some(figure_j), Err(PlanError::Unpromising { stage }));
+            }
+        }
+        let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
+        let r = plan_stages_capped(
             scenario,
             &scenario.current,
             Method::Proposed,
             list[i].hover.clone(),
             cap,
-            Some(&probed[i]),
-        ),
+            Some(&x),
+        );
+        (Some(figure_j), r)
     };
     let mut results: Vec<Option<Result<Mission, PlanError>>> = vec![None; list.len()];
+    let mut figures: Vec<Option<f64>> = vec![None; list.len()];
     let mut cap: Option<f64> = None;
     let mut next = 0;
     while next < order.len() && cap.is_none() {
-        let r = attempt(order[next], None);
+        let (f, r) = attempt(order[next], None);
         if let Ok(m) = &r {
             cap = Some(m.plan.energy_kj.total * 1e3);
         }
         results[order[next]] = Some(r);
+        figures[order[next]] = f;
         next += 1;
     }
-    let rest: Vec<(usize, Result<Mission, PlanError>)> = order[next..]
+    let rest: Vec<(usize, Attempt)> = order[next..]
         .par_iter()
         .map(|&i| (i, attempt(i, cap)))
         .collect();
-    for (i, r) in rest {
+    for (i, (f, r)) in rest {
         results[i] = Some(r);
+        figures[i] = f;
     }
     let results: Vec<Result<Mission, PlanError>> = results
         .into_iter()
@@ -218,7 +296,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             label: c.label.clone(),
             hover_points: c.hover.points.len(),
             estimate_kj: c.hover.estimated_energy_j / 1e3,
-            probed_kj: probed_j[i] / 1e3,
+            probed_kj: figures[i].map(|j| j / 1e3),
             energy_kj: r.as_ref().ok().map(|m| m.plan.energy_kj.total),
             error: r.as_ref().err().map(|e| e.to_string()),
             chosen: Some(i) == best,
@@ -378,15 +456,15 @@ fn hover_params(p: &models::Params) -> models::Params {
 
 /// For each hover of `hover`, the fewest slots to add so that P6 alone, on the starting USV
 /// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
-/// [`MAX_EXTRA_HOVER_SLOTS`] and bisecting between the last failure and the first success; 0
-/// when no length up to that passes (P5 then decides). The stages start each hover at that
+/// [`MAX_EXTRA_HOVER_SLOTS`] and bisecting between the last failure and the first success;
+/// `None` when no length up to that passes (P5 then decides). The stages start each hover at that
 /// length and never shorten it, so these are lower bounds on the slots they add; and P5, whose
 /// alternation only accepts steps that lower P6's excess, then meets the budget at once.
 pub fn probe_extra_slots(
     scenario: &Scenario,
     current: &dyn CurrentField,
     hover: &HoverPlan,
-) -> Vec<usize> {
+) -> Vec<Option<usize>> {
     let p = &scenario.params;
     let params = hover_params(p);
     let mut n_before = 0;
@@ -413,11 +491,11 @@ pub fn probe_extra_slots(
 }
 
 /// The least `k` in `0..=MAX_EXTRA_HOVER_SLOTS` with `pass(k)`, searched one by one up to
-/// [`PROBE_SLOTS`], then by doubling and bisection (assuming `pass` is monotone there); 0 when
-/// none passes.
-fn least_passing(pass: impl Fn(usize) -> bool) -> usize {
+/// [`PROBE_SLOTS`], then by doubling and bisection (assuming `pass` is monotone there); `None`
+/// when none passes.
+fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
     if let Some(k) = (0..=PROBE_SLOTS).find(|&k| pass(k)) {
-        return k;
+        return Some(k);
     }
     let (mut fail, mut ok) = (PROBE_SLOTS, None);
     let mut k = PROBE_SLOTS + 1;
@@ -429,7 +507,7 @@ fn least_passing(pass: impl Fn(usize) -> bool) -> usize {
         fail = k;
         k *= 2;
     }
-    let Some(mut ok) = ok else { return 0 };
+    let mut ok = ok?;
     while ok - fail > 1 {
         let mid = (fail + ok) / 2;
         if pass(mid) {
@@ -438,7 +516,7 @@ fn least_passing(pass: impl Fn(usize) -> bool) -> usize {
             fail = mid;
         }
     }
-    ok
+    Some(ok)
 }
 
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
@@ -455,7 +533,10 @@ pub fn plan_stages_capped(
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
         Some(x) => x.to_vec(),
-        None => probe_extra_slots(scenario, current, &hover),
+        None => probe_extra_slots(scenario, current, &hover)
+            .into_iter()
+            .map(|k| k.unwrap_or(0))
+            .collect(),
     };
     let t_stages = Instant::now();
     let mut slots: Vec<Slot> = Vec::new();
@@ -628,13 +709,13 @@ mod tests {
                 calls.set(calls.get() + 1);
                 k >= t
             });
-            assert_eq!(k, t);
+            assert_eq!(k, Some(t));
             assert!(
                 calls.get() <= PROBE_SLOTS + 1 + 2 * 8,
                 "{t}: {} calls",
                 calls.get()
             );
         }
-        assert_eq!(least_passing(|_| false), 0);
+        assert_eq!(least_passing(|_| false), None);
     }
 }

@@ -161,8 +161,12 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
             let mark = if c.chosen { "*" } else { " " };
             let _ = writeln!(
                 out,
-                "  {mark} {:<58} E = {:>3}  P3 {:7.2}  probed {:7.2} kJ  plan {result}",
-                c.label, c.hover_points, c.estimate_kj, c.probed_kj
+                "  {mark} {:<58} E = {:>3}  P3 {:7.2}  probed {:>7} kJ  plan {result}",
+                c.label,
+                c.hover_points,
+                c.estimate_kj,
+                c.probed_kj
+                    .map_or_else(|| "-".to_string(), |j| format!("{j:.2}"))
             );
         }
     }

@@ -195,28 +195,42 @@ pub fn held_karp(cost: &[Vec<f64>]) -> Vec<usize> {
     if m == 0 {
         return vec![0, 1];
     }
+    assert!(
+        m <= 24,
+        "Held-Karp on {m} intermediate nodes does not fit in memory"
+    );
     let full = 1usize << m;
-    // dp[mask * m + j]: least cost from 0 through `mask`, ending at intermediate j (node j+1).
+    // Intermediate-to-intermediate costs, flat: c[j * m + k] = cost[j+1][k+1].
+    let c: Vec<f64> = (0..m)
+        .flat_map(|j| (0..m).map(move |k| (j, k)))
+        .map(|(j, k)| cost[j + 1][k + 1])
+        .collect();
+    // dp[mask * m + j]: least cost from 0 through `mask`, ending at intermediate j (node j+1);
+    // parent[...] the intermediate before j (u8: m ≤ 24), u8::MAX for none.
     let mut dp = vec![f64::INFINITY; full * m];
-    let mut parent = vec![usize::MAX; full * m];
+    let mut parent = vec![u8::MAX; full * m];
     for j in 0..m {
         dp[(1 << j) * m + j] = cost[0][j + 1];
     }
     for mask in 1..full {
-        for j in 0..m {
+        let mut ends = mask;
+        while ends != 0 {
+            let j = ends.trailing_zeros() as usize;
+            ends &= ends - 1;
             let here = dp[mask * m + j];
-            if mask & (1 << j) == 0 || !here.is_finite() {
+            if !here.is_finite() {
                 continue;
             }
-            for k in 0..m {
-                if mask & (1 << k) != 0 {
-                    continue;
-                }
-                let next = mask | (1 << k);
-                let cand = here + cost[j + 1][k + 1];
-                if cand < dp[next * m + k] {
-                    dp[next * m + k] = cand;
-                    parent[next * m + k] = j;
+            let row = &c[j * m..(j + 1) * m];
+            let mut free = !mask & (full - 1);
+            while free != 0 {
+                let k = free.trailing_zeros() as usize;
+                free &= free - 1;
+                let slot = (mask | (1 << k)) * m + k;
+                let cand = here + row[k];
+                if cand < dp[slot] {
+                    dp[slot] = cand;
+                    parent[slot] = j as u8;
                 }
             }
         }
@@ -231,11 +245,14 @@ pub fn held_karp(cost: &[Vec<f64>]) -> Vec<usize> {
     }
     let mut seq = vec![n - 1];
     let (mut mask, mut j) = (last, best.1);
-    while j != usize::MAX {
+    loop {
         seq.push(j + 1);
         let p = parent[mask * m + j];
         mask &= !(1 << j);
-        j = p;
+        if p == u8::MAX {
+            break;
+        }
+        j = p as usize;
     }
     seq.push(0);
     seq.reverse();

@@ -37,7 +37,7 @@ use std::time::Instant;
 type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>);
 
 /// Most cluster counts screened.
-pub const MAX_COUNTS: usize = 12;
+pub const MAX_COUNTS: usize = 6;
 
 /// Radius (m) around each target within which the `E_in = K` candidates near the targets keep
 /// their hover points: close enough above the target that P6 stays as cheap as straight above,
@@ -242,7 +242,7 @@ mod tests {
 
     #[test]
     fn counts_cover_the_range_ends() {
-        assert_eq!(counts(3, 9), (3..=9).collect::<Vec<_>>());
+        assert_eq!(counts(3, 8), (3..=8).collect::<Vec<_>>());
         assert_eq!(counts(1, 1), vec![1]);
         let c = counts(8, 56);
         assert_eq!(c.first(), Some(&8));
