@@ -30,8 +30,13 @@ pub const HOVER_POWER_HEADROOM: f64 = 0.1;
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
 
-/// Most hover slots beyond the planned ones that the P6 probe looks ahead.
+/// Hover slots beyond the planned ones that the P6 probe tries one by one.
 pub const PROBE_SLOTS: usize = 3;
+
+/// Most hover slots beyond the planned ones that the P6 probe looks for (doubling from
+/// [`PROBE_SLOTS`]): a hover that needs more costs several kJ of hovering and hardly ever
+/// belongs to the cheapest plan, and P5 still decides it if that candidate is planned.
+pub const PROBE_MAX_EXTRA: usize = 32;
 
 /// A planning failure, naming the stage, the subproblem and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -174,7 +179,10 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV), so such a
     // candidate comes after the others and is dropped once another plan is complete.
     let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
-    let probe = |i: usize| probe_extra_slots(scenario, &scenario.current, &list[i].hover);
+    let probe = |i: usize, stop_j: f64| {
+        probe_extra_slots(scenario, &scenario.current, &list[i].hover, stop_j)
+    };
+    let complete = |i: usize, x: &[Option<usize>]| x.len() == list[i].hover.points.len();
     let mut by_estimate: Vec<usize> = (0..list.len()).collect();
     by_estimate.sort_by(|&a, &b| {
         list[a]
@@ -195,9 +203,9 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             break;
         }
         let done: Vec<(usize, Vec<Option<usize>>)> =
-            chunk.par_iter().map(|&i| (i, probe(i))).collect();
+            chunk.par_iter().map(|&i| (i, probe(i, least))).collect();
         for (i, x) in done {
-            if hopeless(&x).is_none() {
+            if complete(i, &x) && hopeless(&x).is_none() {
                 least = least.min(figure(i, &x));
             }
             probed[i] = Some(x);
@@ -236,7 +244,15 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
                 Err(skip(probed_j[i], cap_j)),
             );
         }
-        let x = probed[i].clone().unwrap_or_else(|| probe(i));
+        if cap.is_some()
+            && let Some(stage) = probed[i].as_deref().and_then(hopeless)
+        {
+            return (Some(probed_j[i]), Err(PlanError::Unpromising { stage }));
+        }
+        let x = match probed[i].clone() {
+            Some(x) if complete(i, &x) => x,
+            _ => probe(i, cap.unwrap_or(f64::INFINITY)),
+        };
         let figure_j = figure(i, &x);
         if let Some(cap_j) = cap {
             if figure_j >= cap_j {
@@ -456,14 +472,19 @@ fn hover_params(p: &models::Params) -> models::Params {
 
 /// For each hover of `hover`, the fewest slots to add so that P6 alone, on the starting USV
 /// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
-/// [`MAX_EXTRA_HOVER_SLOTS`] and bisecting between the last failure and the first success;
-/// `None` when no length up to that passes (P5 then decides). The stages start each hover at that
+/// [`PROBE_MAX_EXTRA`] and bisecting between the last failure and the first success; `None`
+/// when no length up to that passes (P5 then decides). The stages start each hover at that
 /// length and never shorten it, so these are lower bounds on the slots they add; and P5, whose
 /// alternation only accepts steps that lower P6's excess, then meets the budget at once.
+///
+/// The probe stops early, with fewer entries than hovers, at the first `None` or once P3's
+/// estimate plus the slots found so far at hover power reaches `stop_j` (J): the candidate
+/// cannot come first then.
 pub fn probe_extra_slots(
     scenario: &Scenario,
     current: &dyn CurrentField,
     hover: &HoverPlan,
+    stop_j: f64,
 ) -> Vec<Option<usize>> {
     let p = &scenario.params;
     let params = hover_params(p);
@@ -484,13 +505,21 @@ pub fn probe_extra_slots(
             .probe_feasible()
             .unwrap_or(false)
         };
-        out.push(least_passing(probe));
+        let k = least_passing(probe);
+        out.push(k);
+        if k.is_none() {
+            break;
+        }
         n_before += point.hover_slots;
+        let found = out.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power();
+        if hover.estimated_energy_j + found >= stop_j {
+            break;
+        }
     }
     out
 }
 
-/// The least `k` in `0..=MAX_EXTRA_HOVER_SLOTS` with `pass(k)`, searched one by one up to
+/// The least `k` in `0..=PROBE_MAX_EXTRA` with `pass(k)`, searched one by one up to
 /// [`PROBE_SLOTS`], then by doubling and bisection (assuming `pass` is monotone there); `None`
 /// when none passes.
 fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
@@ -499,7 +528,7 @@ fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
     }
     let (mut fail, mut ok) = (PROBE_SLOTS, None);
     let mut k = PROBE_SLOTS + 1;
-    while k <= MAX_EXTRA_HOVER_SLOTS {
+    while k <= PROBE_MAX_EXTRA {
         if pass(k) {
             ok = Some(k);
             break;
@@ -533,7 +562,7 @@ pub fn plan_stages_capped(
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
         Some(x) => x.to_vec(),
-        None => probe_extra_slots(scenario, current, &hover)
+        None => probe_extra_slots(scenario, current, &hover, f64::INFINITY)
             .into_iter()
             .map(|k| k.unwrap_or(0))
             .collect(),
@@ -703,7 +732,7 @@ mod tests {
 
     #[test]
     fn least_passing_finds_the_threshold_of_a_monotone_test() {
-        for t in 0..=MAX_EXTRA_HOVER_SLOTS {
+        for t in 0..=PROBE_MAX_EXTRA {
             let calls = std::cell::Cell::new(0);
             let k = least_passing(|k| {
                 calls.set(calls.get() + 1);
