@@ -366,15 +366,16 @@ impl Problem {
         let mut builder = DefaultSettingsBuilder::default();
         // SCA iterates and P6 slots need 1e-6 relative accuracy at most (the verifier accepts
         // 1e-5); Clarabel's 1e-8 defaults cost about as many iterations again in the tail, and
-        // its 1e-13 refinement tolerance many refinement solves per iteration.
+        // its 1e-13 refinement tolerance many refinement solves per iteration (measured: the
+        // KKT refinement at 1e-7 costs no accuracy here and saves a tenth of the time).
         builder
             .verbose(false)
             .max_iter(200)
             .tol_gap_abs(1e-6)
             .tol_gap_rel(1e-6)
             .tol_feas(1e-7)
-            .iterative_refinement_reltol(1e-10)
-            .iterative_refinement_abstol(1e-11);
+            .iterative_refinement_reltol(1e-7)
+            .iterative_refinement_abstol(1e-8);
         if conservative {
             builder
                 .max_iter(500)

@@ -1,6 +1,8 @@
 //! The proposed method against the paper's baselines (Section VI) on `paper-default` and on ten
-//! generated layouts of the same generator: every plan verifies and the proposed plan costs less
-//! than both leader-follower and sequential access.
+//! generated layouts of the same generator: every plan verifies, the proposed plan costs less
+//! than leader-follower on every layout, and less than sequential access on most of them and
+//! never more. (Sequential access, one held hover above each target, is one of the proposed
+//! method's own candidates, so on a layout where nothing beats it the two plans are the same.)
 
 use planner::{Method, verify};
 use scenarios::TargetLayout;
@@ -41,10 +43,28 @@ fn proposed_costs_less_than_both_baselines() {
     });
     results.extend(other);
     results.sort_by_key(|r| r.0);
+    let mut strict_sa = 0;
     for (i, [proposed, sa, lf]) in &results {
         let name = &list[*i].name;
         eprintln!("{name}: proposed {proposed:.2}, SA {sa:.2}, LF {lf:.2} kJ");
         assert!(proposed < lf, "{name}: proposed {proposed} vs LF {lf}");
-        assert!(proposed < sa, "{name}: proposed {proposed} vs SA {sa}");
+        assert!(
+            *proposed <= sa * (1.0 + 1e-9),
+            "{name}: proposed {proposed} vs SA {sa}"
+        );
+        if proposed < &(sa * (1.0 - 1e-3)) {
+            strict_sa += 1;
+        }
     }
+    assert!(
+        strict_sa >= 8,
+        "proposed below SA by more than 0.1% on only {strict_sa} of {} layouts",
+        results.len()
+    );
+    let mean_gain = results
+        .iter()
+        .map(|(_, [proposed, sa, _])| 1.0 - proposed / sa)
+        .sum::<f64>()
+        / results.len() as f64;
+    assert!(mean_gain > 0.05, "mean saving over SA {mean_gain}");
 }
