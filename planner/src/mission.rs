@@ -331,6 +331,8 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         .expect("index in range")
         .expect("chosen is Ok");
     mission.candidates = reports;
+    mission.hover.order = mission.hover.order.clone().with_bound();
+    mission.plan.order = crate::plan::OrderRecord::of(&mission.hover.order);
     mission.plan.solve_ms.total = t0.elapsed().as_secs_f64() * 1e3;
     mission.plan.solve_ms.stages = mission.plan.solve_ms.total
         - mission.plan.solve_ms.cluster

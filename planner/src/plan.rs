@@ -218,15 +218,29 @@ impl Method {
     }
 }
 
+impl OrderRecord {
+    /// The record of an order.
+    pub fn of(o: &crate::hover::order::Order) -> OrderRecord {
+        let (solver, gap) = match &o.method {
+            OrderMethod::HeldKarp => ("held-karp".to_string(), None),
+            OrderMethod::Heuristic { gap, .. } => ("heuristic".to_string(), Some(*gap)),
+            OrderMethod::LocalSearch => ("heuristic".to_string(), None),
+        };
+        OrderRecord {
+            nodes: o.nodes.clone(),
+            cost: o.cost.clone(),
+            sequence: o.sequence.clone(),
+            cost_total: o.cost_total,
+            solver,
+            gap,
+        }
+    }
+}
+
 impl Plan {
     /// A hover-only plan (no slots yet) from the result of Section III.
     pub fn from_hover(scenario: &Scenario, method: Method, hover: &HoverPlan) -> Plan {
         let ranges = hover.hover_slot_ranges();
-        let o = &hover.order;
-        let (solver, gap) = match &o.method {
-            OrderMethod::HeldKarp => ("held-karp".to_string(), None),
-            OrderMethod::Heuristic { gap, .. } => ("heuristic".to_string(), Some(*gap)),
-        };
         let t = hover.timing_ms;
         let estimate = hover.estimated_energy_j / 1e3;
         Plan {
@@ -238,14 +252,7 @@ impl Plan {
             targets: scenario.targets.clone(),
             obstacles: scenario.obstacles.clone(),
             current: scenario.current.clone(),
-            order: OrderRecord {
-                nodes: o.nodes.clone(),
-                cost: o.cost.clone(),
-                sequence: o.sequence.clone(),
-                cost_total: o.cost_total,
-                solver,
-                gap,
-            },
+            order: OrderRecord::of(&hover.order),
             hover_points: hover
                 .points
                 .iter()

@@ -35,15 +35,25 @@ pub(crate) fn usv_slot_terms(
     pr.minimize_square(params.alpha * dt * scale, &(vel[1].clone() - water.y));
 }
 
+/// Whether a USV position within `reach` (m) of every one of `anchors` (center, reach) can
+/// come closer to obstacle `o` than its keep-out radius (safety circle plus
+/// [`OBSTACLE_BUFFER`]): if not, its keep-out constraint can never bind and is left out.
+pub(crate) fn within_reach(o: &Obstacle, anchors: &[(Vector2<f64>, f64)]) -> bool {
+    anchors
+        .iter()
+        .all(|(a, reach)| (o.center - a).norm() - (o.radius + OBSTACLE_BUFFER) <= *reach)
+}
+
 /// The obstacle keep-out (p0-3) of one USV position, shared by P4 and P7: each circle's
 /// supporting half-plane at the previous iterate `around`, `n̂ · (b − o) ≥ r + buffer − slack`,
 /// with the slack penalized by `penalty` (scaled by `scale`) so that a start inside an obstacle
-/// still gives a solvable problem.
-pub(crate) fn keep_out(
+/// still gives a solvable problem. Callers pass only the obstacles the position can reach
+/// (see [`within_reach`]): a half-plane of an unreachable circle only shrinks the subproblem.
+pub(crate) fn keep_out<'a>(
     pr: &mut Problem,
     b: &[Affine; 2],
     around: &Vector2<f64>,
-    obstacles: &[Obstacle],
+    obstacles: impl IntoIterator<Item = &'a Obstacle>,
     penalty: f64,
 ) {
     for o in obstacles {

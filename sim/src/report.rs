@@ -13,6 +13,7 @@ pub fn hover_table(h: &HoverPlan, slot: f64) -> String {
     let mut out = String::new();
     let solver = match &h.order.method {
         OrderMethod::HeldKarp => "exact (Held-Karp)".to_string(),
+        OrderMethod::LocalSearch => "heuristic (local search, no bound computed)".to_string(),
         OrderMethod::Heuristic { gap, lower_bound } => {
             format!(
                 "heuristic, gap {:.2}% to bound {:.1} kJ",

@@ -27,6 +27,10 @@ pub struct OrderOptions {
     /// Weight of the USV term of eq. (cost): 1 for the paper's Bi-TSPN, 0 for a TSPN that
     /// minimizes the UAV's energy alone (the leader-follower baseline).
     pub usv_weight: f64,
+    /// Whether a heuristic order computes its lower bound (the Lagrangian bound costs more than
+    /// the local search on large instances; candidates that may be discarded skip it, see
+    /// [`Order::with_bound`]).
+    pub bound: bool,
 }
 
 impl Default for OrderOptions {
@@ -34,6 +38,7 @@ impl Default for OrderOptions {
         Self {
             water_resolution: 10.0,
             usv_weight: 1.0,
+            bound: true,
         }
     }
 }
@@ -51,6 +56,8 @@ pub enum OrderMethod {
         /// Relative gap `(cost − bound) / bound`.
         gap: f64,
     },
+    /// Local search whose bound was not computed ([`OrderOptions::bound`]).
+    LocalSearch,
 }
 
 /// A visiting order. `sequence` starts with node 0 and ends with the last node.
@@ -166,23 +173,37 @@ pub fn order(
     let (sequence, method) = if centroids.len() <= HELD_KARP_MAX {
         (held_karp(&cost), OrderMethod::HeldKarp)
     } else {
-        let sequence = local_search(&cost);
-        let c = path_cost(&cost, &sequence);
-        let lower_bound = lower_bound(&cost, c);
-        let gap = if lower_bound > 0.0 {
-            (c - lower_bound) / lower_bound
-        } else {
-            0.0
-        };
-        (sequence, OrderMethod::Heuristic { lower_bound, gap })
+        (local_search(&cost), OrderMethod::LocalSearch)
     };
     let cost_total = path_cost(&cost, &sequence);
-    Order {
+    let order = Order {
         nodes,
         cost,
         sequence,
         cost_total,
         method,
+    };
+    if options.bound {
+        order.with_bound()
+    } else {
+        order
+    }
+}
+
+impl Order {
+    /// The order with the lower bound and gap of a local-search sequence computed
+    /// ([`OrderMethod::Heuristic`]); exact and bounded orders are returned as they are.
+    pub fn with_bound(mut self) -> Order {
+        if self.method == OrderMethod::LocalSearch {
+            let lower_bound = lower_bound(&self.cost, self.cost_total);
+            let gap = if lower_bound > 0.0 {
+                (self.cost_total - lower_bound) / lower_bound
+            } else {
+                0.0
+            };
+            self.method = OrderMethod::Heuristic { lower_bound, gap };
+        }
+        self
     }
 }
 

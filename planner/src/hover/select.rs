@@ -84,9 +84,11 @@ pub fn candidates(
     let t0 = Instant::now();
     let first = initial_count(p, k);
     let paper = cluster(p, &scenario.targets, &options.cluster);
+    // The orders' bounds are computed for the kept candidate only (mission::plan).
     let with_weight = |w: f64| {
         let mut o = *options;
         o.order.usv_weight = w;
+        o.order.bound = false;
         o
     };
     let (bi, uav) = (with_weight(1.0), with_weight(0.0));
@@ -232,8 +234,12 @@ pub fn select(
                 .estimated_energy_j
                 .total_cmp(&b.hover.estimated_energy_j)
         })
-        .expect("candidates returns at least one")
-        .hover)
+        .map(|c| {
+            let mut hover = c.hover;
+            hover.order = hover.order.with_bound();
+            hover
+        })
+        .expect("candidates returns at least one"))
 }
 
 #[cfg(test)]

@@ -16,7 +16,9 @@
 //! * the current is evaluated at the previous iterate's USV positions;
 //! * the obstacle keep-out (p0-3) is linearized around the previous iterate (supporting
 //!   half-planes), softened by slacks with an exact penalty so that a start that crosses an
-//!   obstacle still gives a solvable problem; the penalty drives the slacks to zero;
+//!   obstacle still gives a solvable problem; the penalty drives the slacks to zero. A slot
+//!   gets only the obstacles the USV can reach by then from the stage's fixed ends at
+//!   `v_usv_max`;
 //! * speed limits (p18h) are second-order cones.
 //!
 //! The shared SCA loop ([`crate::sca`]) accepts steps by line search on the true energy plus the
@@ -223,8 +225,18 @@ impl FlyingStage<'_> {
             let w = self.current.velocity_at(&x.usv[n], t);
             super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
             // Obstacles (p0-3), linearized with penalized slack.
+            // Only the obstacles the USV can reach by slot n from the stage's fixed ends.
             if n < n_slots {
-                super::keep_out(&mut pr, &b[n], &x.usv[n], self.obstacles, PENALTY * scale);
+                let reach = p.v_usv_max * dt;
+                let anchors = [
+                    (self.usv_from, reach * n as f64),
+                    (self.usv_to, reach * (n_slots - n) as f64),
+                ];
+                let near = self
+                    .obstacles
+                    .iter()
+                    .filter(|o| super::within_reach(o, &anchors));
+                super::keep_out(&mut pr, &b[n], &x.usv[n], near, PENALTY * scale);
             }
         }
         let sol = pr.solve()?;

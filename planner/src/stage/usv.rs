@@ -61,7 +61,13 @@ impl UsvStep<'_> {
                 // Price of the radio power: ∂P/∂b · b (constant dropped).
                 let g = self.price[i - 1];
                 pr.minimize(&((v(bb[0]) * g.x + v(bb[1]) * g.y) * (dt * scale)));
-                super::keep_out(&mut pr, &b[i], x, self.obstacles, PENALTY * scale);
+                // Only the obstacles reachable within the trust region.
+                let anchors = [(*x, self.radius)];
+                let near = self
+                    .obstacles
+                    .iter()
+                    .filter(|o| super::within_reach(o, &anchors));
+                super::keep_out(&mut pr, &b[i], x, near, PENALTY * scale);
             }
         }
         for n in 1..=n_slots {
