@@ -384,7 +384,8 @@ pub fn finish(
     finish_capped(scenario, current, options, prepared, MAX_ITERATIONS)
 }
 
-/// [`finish`] with at most `max_iterations` SCA iterations per P3 run.
+/// [`finish`] with at most `max_iterations` SCA iterations per P3 run; below
+/// [`MAX_ITERATIONS`] (a quick look), without the second run at the updated stand-off radii.
 pub fn finish_capped(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -396,10 +397,12 @@ pub fn finish_capped(
     let refine = |input: &RefineInput<'_>| refine_capped(input, max_iterations);
     let (mut refined, mut report) = refine(&refine_input(scenario, current, options, &prepared))?;
     let again = standoff_radii(scenario, &prepared, &refined.hover, &refined.hover_time);
-    if again
-        .iter()
-        .zip(&prepared.standoff)
-        .any(|(a, b)| (a - b).abs() > STANDOFF_BAND)
+    // A capped run is a quick look (the screen): it keeps its first stand-off radii.
+    if max_iterations >= MAX_ITERATIONS
+        && again
+            .iter()
+            .zip(&prepared.standoff)
+            .any(|(a, b)| (a - b).abs() > STANDOFF_BAND)
     {
         prepared.standoff = again;
         // The warm start was feasible for the old stand-off band only.
