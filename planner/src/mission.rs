@@ -179,8 +179,14 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV), so such a
     // candidate comes after the others and is dropped once another plan is complete.
     let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
-    let probe = |i: usize, stop_j: f64| {
-        probe_extra_slots(scenario, &scenario.current, &list[i].hover, stop_j)
+    let probe = |i: usize, stop_j: f64, stop_at_hopeless: bool| {
+        probe_extra_slots(
+            scenario,
+            &scenario.current,
+            &list[i].hover,
+            stop_j,
+            stop_at_hopeless,
+        )
     };
     let complete = |i: usize, x: &[Option<usize>]| x.len() == list[i].hover.points.len();
     let mut by_estimate: Vec<usize> = (0..list.len()).collect();
@@ -202,8 +208,10 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         if chunk.is_empty() {
             break;
         }
-        let done: Vec<(usize, Vec<Option<usize>>)> =
-            chunk.par_iter().map(|&i| (i, probe(i, least))).collect();
+        let done: Vec<(usize, Vec<Option<usize>>)> = chunk
+            .par_iter()
+            .map(|&i| (i, probe(i, least, true)))
+            .collect();
         for (i, x) in done {
             if complete(i, &x) && hopeless(&x).is_none() {
                 least = least.min(figure(i, &x));
@@ -251,7 +259,8 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         }
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
-            _ => probe(i, cap.unwrap_or(f64::INFINITY)),
+            // Complete unless a cap makes the rest moot.
+            _ => probe(i, cap.unwrap_or(f64::INFINITY), cap.is_some()),
         };
         let figure_j = figure(i, &x);
         if let Some(cap_j) = cap {
@@ -479,14 +488,15 @@ fn hover_params(p: &models::Params) -> models::Params {
 /// length and never shorten it, so these are lower bounds on the slots they add; and P5, whose
 /// alternation only accepts steps that lower P6's excess, then meets the budget at once.
 ///
-/// The probe stops early, with fewer entries than hovers, at the first `None` or once P3's
-/// estimate plus the slots found so far at hover power reaches `stop_j` (J): the candidate
-/// cannot come first then.
+/// The probe stops early, with fewer entries than hovers, once P3's estimate plus the slots
+/// found so far at hover power reaches `stop_j` (J), and at the first `None` if
+/// `stop_at_hopeless`: the candidate cannot come first then.
 pub fn probe_extra_slots(
     scenario: &Scenario,
     current: &dyn CurrentField,
     hover: &HoverPlan,
     stop_j: f64,
+    stop_at_hopeless: bool,
 ) -> Vec<Option<usize>> {
     let p = &scenario.params;
     let params = hover_params(p);
@@ -509,7 +519,7 @@ pub fn probe_extra_slots(
         };
         let k = least_passing(probe);
         out.push(k);
-        if k.is_none() {
+        if k.is_none() && stop_at_hopeless {
             break;
         }
         n_before += point.hover_slots;
@@ -564,7 +574,7 @@ pub fn plan_stages_capped(
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
         Some(x) => x.to_vec(),
-        None => probe_extra_slots(scenario, current, &hover, f64::INFINITY)
+        None => probe_extra_slots(scenario, current, &hover, f64::INFINITY, false)
             .into_iter()
             .map(|k| k.unwrap_or(0))
             .collect(),
@@ -731,6 +741,24 @@ pub fn plan_stages_capped(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_complete_probe_has_one_entry_per_hover_even_past_a_hopeless_one() {
+        // gs1's leader-follower plan has a hover that P6 alone meets at no length.
+        let s = scenarios::builtin("gs1").unwrap().scenario;
+        let options = HoverOptions {
+            method: Method::LeaderFollower,
+            ..HoverOptions::default()
+        };
+        let hover = crate::hover::plan::plan_hover_with(&s, &s.current, &options).unwrap();
+        let full = probe_extra_slots(&s, &s.current, &hover, f64::INFINITY, false);
+        assert_eq!(full.len(), hover.points.len());
+        let first_none = full.iter().position(Option::is_none);
+        assert!(first_none.is_some(), "{full:?}");
+        let short = probe_extra_slots(&s, &s.current, &hover, f64::INFINITY, true);
+        assert_eq!(short.len(), first_none.unwrap() + 1);
+        assert_eq!(short[..], full[..short.len()]);
+    }
 
     #[test]
     fn least_passing_finds_the_threshold_of_a_monotone_test() {
