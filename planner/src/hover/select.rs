@@ -11,9 +11,11 @@
 //! 2. the same clusters ordered by the UAV's energy alone (eq. (cost) without its USV term);
 //! 3. the same clusters held at their centroids (P3 only allocates time and places the USV);
 //! 4. `E_in = K`, held above every target, and the same refined within [`NEAR_ABOVE`] m of the
-//!    targets (P3 warm-started at the held solution), and with the UAV-energy order;
-//! 5. the `E_in` in between (at most [`MAX_COUNTS`] screened) whose P3 estimate after
-//!    [`SCREEN_ITERATIONS`] SCA iteration is least, with the USV at a stand-off.
+//!    targets (P3 warm-started at the held solution), and with the UAV-energy order.
+//!
+//! (A fifth candidate, the cluster count in between whose one-iteration P3 screened best, never
+//! won on 41 generated `paper-default` layouts or the ten built-in scenarios and cost about an
+//! eighth of the planning time; it was dropped.)
 //!
 //! Hover points refined freely by P3 often cost far more in P6 than P3 predicts: P3's hover
 //! model (timeconstraint, assumption A.III) ignores interference, and with the paper's vertical
@@ -25,8 +27,8 @@
 //! adds, plans them in that order, skips or abandons each once it costs more than a cheaper
 //! complete plan, and keeps the cheapest.
 
-use super::cluster::{cluster, cluster_with_count, initial_count};
-use super::plan::{HoverOptions, HoverPlan, Prepared, finish, finish_capped, prepare};
+use super::cluster::cluster;
+use super::plan::{HoverOptions, HoverPlan, Prepared, finish, prepare};
 use super::refine::RefineError;
 use models::{CurrentField, Scenario};
 use rayon::prelude::*;
@@ -36,30 +38,10 @@ use std::time::Instant;
 /// radius.
 type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>);
 
-/// Most cluster counts screened.
-pub const MAX_COUNTS: usize = 6;
-
 /// Radius (m) around each target within which the `E_in = K` candidates near the targets keep
 /// their hover points: close enough above the target that P6 stays as cheap as straight above,
 /// far enough to shorten the flight.
 pub const NEAR_ABOVE: f64 = 15.0;
-
-/// SCA iterations of P3 in the screen.
-pub const SCREEN_ITERATIONS: usize = 1;
-
-/// Cluster counts screened for `k` targets from `first`: all when few, else evenly spread.
-pub fn counts(first: usize, k: usize) -> Vec<usize> {
-    let first = first.min(k).max(1);
-    let span = k - first;
-    if span < MAX_COUNTS {
-        return (first..=k).collect();
-    }
-    let mut out: Vec<usize> = (0..MAX_COUNTS)
-        .map(|i| first + (span * i + (MAX_COUNTS - 1) / 2) / (MAX_COUNTS - 1))
-        .collect();
-    out.dedup();
-    out
-}
 
 /// A candidate hover plan and how it was made.
 #[derive(Debug, Clone)]
@@ -82,7 +64,6 @@ pub fn candidates(
     let p = &scenario.params;
     let k = scenario.targets.len();
     let t0 = Instant::now();
-    let first = initial_count(p, k);
     let paper = cluster(p, &scenario.targets, &options.cluster);
     // The orders' bounds are computed for the kept candidate only (mission::plan).
     let with_weight = |w: f64| {
@@ -125,34 +106,6 @@ pub fn candidates(
             bi,
         ),
     ];
-    // The cluster count with the USV at a stand-off that screens best, between the two ends.
-    let middle: Vec<Prepared> = counts(first + 1, k.saturating_sub(1).max(first + 1))
-        .into_par_iter()
-        .filter(|&e| e > paper.clusters.len() && e < k)
-        .filter_map(|e| cluster_with_count(p, &scenario.targets, e, &options.cluster))
-        .map(|c| prepare(scenario, current, &bi, c, false, t0))
-        .collect();
-    let screened: Vec<Option<f64>> = middle
-        .par_iter()
-        .map(|pr| {
-            finish_capped(scenario, current, &bi, pr.clone(), SCREEN_ITERATIONS)
-                .ok()
-                .map(|h| h.estimated_energy_j)
-        })
-        .collect();
-    if let Some((i, _)) = screened
-        .iter()
-        .enumerate()
-        .filter_map(|(i, j)| j.map(|j| (i, j)))
-        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-    {
-        let pr = middle[i].clone();
-        list.push((
-            format!("E_in = {}, USV at a stand-off", pr.hover_points()),
-            pr,
-            bi,
-        ));
-    }
     let mut seen: Vec<CandidateKey> = Vec::new();
     list.retain(|(_, pr, _)| {
         let key = (
@@ -240,20 +193,4 @@ pub fn select(
             hover
         })
         .expect("candidates returns at least one"))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn counts_cover_the_range_ends() {
-        assert_eq!(counts(3, 8), (3..=8).collect::<Vec<_>>());
-        assert_eq!(counts(1, 1), vec![1]);
-        let c = counts(8, 56);
-        assert_eq!(c.first(), Some(&8));
-        assert_eq!(c.last(), Some(&56));
-        assert!(c.len() <= MAX_COUNTS);
-        assert!(c.windows(2).all(|w| w[0] < w[1]));
-    }
 }
