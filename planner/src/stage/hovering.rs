@@ -122,6 +122,28 @@ struct Alternated {
 }
 
 impl HoverStage<'_> {
+    /// P6 of one hover slot with the USV at `usv`, the budget soft (its excess penalized).
+    fn slot_beams(
+        &self,
+        uav: &nalgebra::Vector3<f64>,
+        usv: &Vector2<f64>,
+        targets: &[super::beams::ScheduledTarget],
+    ) -> Result<SlotBeams, HoverError> {
+        solve_slot(
+            self.params,
+            uav,
+            usv,
+            targets,
+            Budget::Soft {
+                penalty: EXCESS_PENALTY,
+            },
+        )
+        .map_err(|source| HoverError::Solve {
+            subproblem: "P6 (beams)",
+            source,
+        })
+    }
+
     fn evaluate(
         &self,
         path: &[Vector2<f64>],
@@ -132,19 +154,7 @@ impl HoverStage<'_> {
         let mut objective = 0.0;
         let mut beams = Vec::with_capacity(self.slots);
         for n in 1..=self.slots {
-            let b = solve_slot(
-                p,
-                &q,
-                &path[n],
-                &plan[n - 1],
-                Budget::Soft {
-                    penalty: EXCESS_PENALTY,
-                },
-            )
-            .map_err(|source| HoverError::Solve {
-                subproblem: "P6 (beams)",
-                source,
-            })?;
+            let b = self.slot_beams(&q, &path[n], &plan[n - 1])?;
             let t = self.start_time + (n - 1) as f64 * p.slot;
             objective +=
                 p.slot * b.value + usv_slot_energy(p, self.current, &path[n - 1], &path[n], t);
@@ -252,19 +262,7 @@ impl HoverStage<'_> {
         'paths: for path in self.start_paths() {
             let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
             for n in 1..=self.slots {
-                let b = solve_slot(
-                    self.params,
-                    &q,
-                    &path[n],
-                    &plan[n - 1],
-                    Budget::Soft {
-                        penalty: EXCESS_PENALTY,
-                    },
-                )
-                .map_err(|source| HoverError::Solve {
-                    subproblem: "P6 (beams)",
-                    source,
-                })?;
+                let b = self.slot_beams(&q, &path[n], &plan[n - 1])?;
                 if b.excess > 1e-6 {
                     continue 'paths;
                 }
