@@ -88,11 +88,11 @@ pub enum PlanError {
         /// The cheaper plan's energy (kJ).
         cap_kj: f64,
     },
-    /// A candidate with a hover that P6 alone meets at no length up to
-    /// [`MAX_EXTRA_HOVER_SLOTS`] more slots, skipped because another plan is complete.
+    /// A candidate with a hover that P6 alone meets at no length up to [`PROBE_MAX_EXTRA`]
+    /// more slots, skipped because another plan is complete.
     #[error(
         "stage {stage} (hovering): P6 alone meets p_max at no hover length up to \
-         {MAX_EXTRA_HOVER_SLOTS} more slots; skipped, another plan is complete"
+         {PROBE_MAX_EXTRA} more slots; skipped, another plan is complete"
     )]
     Unpromising {
         /// Stage index.
@@ -239,23 +239,21 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     // is already at the cap is skipped. That is a heuristic, not a bound (P4 and P5 can end a
     // little below the estimate), so the skip is reported as an abandonment with its figure.
     let attempt = |i: usize, cap: Option<f64>| -> Attempt {
-        let skip = |figure_j: f64, cap_j: f64| PlanError::Abandoned {
-            stage: 0,
-            energy_kj: figure_j / 1e3,
-            cap_kj: cap_j / 1e3,
+        // Under a cap: skipped when the figure reaches it or a hover is hopeless.
+        let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
+            Some(cap_j) if figure_j >= cap_j => Some(PlanError::Abandoned {
+                stage: 0,
+                energy_kj: figure_j / 1e3,
+                cap_kj: cap_j / 1e3,
+            }),
+            Some(_) => x
+                .and_then(hopeless)
+                .map(|stage| PlanError::Unpromising { stage }),
+            None => None,
         };
-        if let Some(cap_j) = cap
-            && probed_j[i] >= cap_j
-        {
-            return (
-                probed[i].as_ref().map(|_| probed_j[i]),
-                Err(skip(probed_j[i], cap_j)),
-            );
-        }
-        if cap.is_some()
-            && let Some(stage) = probed[i].as_deref().and_then(hopeless)
-        {
-            return (Some(probed_j[i]), Err(PlanError::Unpromising { stage }));
+        // What is known so far may decide it (P3's estimate alone when not probed yet).
+        if let Some(err) = verdict(probed_j[i], probed[i].as_deref()) {
+            return (probed[i].as_ref().map(|_| probed_j[i]), Err(err));
         }
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
@@ -263,13 +261,8 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             _ => probe(i, cap.unwrap_or(f64::INFINITY), cap.is_some()),
         };
         let figure_j = figure(i, &x);
-        if let Some(cap_j) = cap {
-            if figure_j >= cap_j {
-                return (Some(figure_j), Err(skip(figure_j, cap_j)));
-            }
-            if let Some(stage) = hopeless(&x) {
-                return (Some(figure_j), Err(PlanError::Unpromising { stage }));
-            }
+        if let Some(err) = verdict(figure_j, Some(&x)) {
+            return (Some(figure_j), Err(err));
         }
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
         let r = plan_stages_capped(
@@ -580,6 +573,7 @@ pub fn plan_stages_capped(
             .collect(),
     };
     let t_stages = Instant::now();
+    let hover_params = hover_params(p);
     let mut slots: Vec<Slot> = Vec::new();
     let mut reports = Vec::new();
     let mut uav_prev = scenario.start;
@@ -646,7 +640,6 @@ pub fn plan_stages_capped(
         let t = Instant::now();
         let point = hover.points[e].clone();
         let n_before = slots.len();
-        let hover_params = hover_params(p);
         let stage_of = |slots: usize| {
             hover_stage(
                 scenario,

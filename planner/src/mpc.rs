@@ -1,7 +1,8 @@
 //! The in-loop replanner: at every slot the simulator measures both vehicles and asks for the
 //! next slot's set-points and beams. The rest of the current stage is re-solved from the
 //! measured state to the stage's fixed end, warm-started from the previous solution: P4 while
-//! flying (over at most [`MPC_HORIZON`] slots, to the offline plan's positions there); P7 (one trust-region step over the rest of the hover, priced by P6's duals) and P6
+//! flying (over at most [`MPC_HORIZON`] slots, to the offline plan's positions there); P7 (one
+//! trust-region step over the rest of the hover, priced by P6's duals) and P6
 //! (the current slot) while hovering. Hover points, order and stage timing stay as planned.
 //!
 //! Sensing adapts to what was achieved: a target's per-slot SINR targets are its planned shares
