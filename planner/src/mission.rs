@@ -553,9 +553,21 @@ fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
     Some(ok)
 }
 
+/// A stage's solution, with its wall-clock time (ms) and the first slot index it was solved at.
+enum Solved {
+    Flying(FlyingSolution, f64),
+    /// P5's solution, the slots added, and the time.
+    Hovering(crate::stage::hovering::HoverSolution, usize, f64),
+}
+
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
 /// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
 /// power) exceeds `cap_j` (J). `probed` are [`probe_extra_slots`] of `hover`, when known.
+///
+/// Given the hover plan every stage's end points are fixed, so without a cap the stages are
+/// solved in parallel, each hover at its probed length; a stage whose start slot then moves
+/// (a hover lengthened beyond its probe) is solved again at its real start, so the plan is the
+/// one the sequential order gives. Under a cap they run in order, to stop early.
 pub fn plan_stages_capped(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -574,95 +586,73 @@ pub fn plan_stages_capped(
     };
     let t_stages = Instant::now();
     let hover_params = hover_params(p);
-    let mut slots: Vec<Slot> = Vec::new();
-    let mut reports = Vec::new();
-    let mut uav_prev = scenario.start;
-    let mut usv_prev = scenario.start;
     let e_count = hover.points.len();
-    for e in 0..=e_count {
-        let (uav_to, usv_to) = if e < e_count {
-            (hover.points[e].position, hover.points[e].usv_arrive)
-        } else {
-            (scenario.end, scenario.end)
-        };
+    // Stage `2e` is flying stage e, `2e + 1` hover e.
+    let solve = |job: usize,
+                 first_n: usize,
+                 over: &dyn Fn(usize) -> Option<PlanError>|
+     -> Result<Solved, PlanError> {
+        let e = job / 2;
         let t = Instant::now();
-        let stage = FlyingStage {
-            params: p,
-            current,
-            obstacles: &scenario.obstacles,
-            uav_from: uav_prev,
-            uav_to,
-            usv_from: usv_prev,
-            usv_to,
-            slots: hover.flying_slots[e],
-            start_time: slots.len() as f64 * p.slot,
-            max_iterations: crate::stage::flying::MAX_ITERATIONS,
-            terminal_speed: None,
-            fixed_uav: method == Method::LeaderFollower,
-        };
-        let sol = stage
-            .solve(None)
-            .map_err(|(iteration, source)| PlanError::Flying {
-                stage: e,
-                iteration,
-                source,
-            })?;
-        let first_n = slots.len();
-        flying_slots(scenario, current, e, &sol, first_n, &mut slots);
-        let spent: f64 = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
-            + remaining_bound(scenario, current, &hover, &probed, e);
-        let over = |stage: usize, energy_j: f64| match cap_j {
-            Some(cap) if energy_j > cap => Some(PlanError::Abandoned {
-                stage,
-                energy_kj: energy_j / 1e3,
-                cap_kj: cap / 1e3,
-            }),
-            _ => None,
-        };
-        if let Some(err) = over(e, spent) {
-            return Err(err);
+        if job % 2 == 0 {
+            let (uav_from, usv_from) = match e {
+                0 => (scenario.start, scenario.start),
+                _ => (hover.points[e - 1].position, hover.points[e - 1].usv_leave),
+            };
+            let (uav_to, usv_to) = match hover.points.get(e) {
+                Some(h) => (h.position, h.usv_arrive),
+                None => (scenario.end, scenario.end),
+            };
+            let stage = FlyingStage {
+                params: p,
+                current,
+                obstacles: &scenario.obstacles,
+                uav_from,
+                uav_to,
+                usv_from,
+                usv_to,
+                slots: hover.flying_slots[e],
+                start_time: first_n as f64 * p.slot,
+                max_iterations: crate::stage::flying::MAX_ITERATIONS,
+                terminal_speed: None,
+                fixed_uav: method == Method::LeaderFollower,
+            };
+            let sol = stage
+                .solve(None)
+                .map_err(|(iteration, source)| PlanError::Flying {
+                    stage: e,
+                    iteration,
+                    source,
+                })?;
+            return Ok(Solved::Flying(sol, t.elapsed().as_secs_f64() * 1e3));
         }
-        reports.push(StageReport {
-            stage: e,
-            mode: Mode::Flying,
-            slots: hover.flying_slots[e],
-            sca: Some(sol.report.clone()),
-            alternation: None,
-            extra_hover_slots: 0,
-            solve_ms: t.elapsed().as_secs_f64() * 1e3,
-        });
-        uav_prev = uav_to;
-        usv_prev = usv_to;
-        if e == e_count {
-            break;
-        }
-        // Hover e: P5, lengthened by whole slots only if P6 stays over budget.
-        let t = Instant::now();
-        let point = hover.points[e].clone();
-        let n_before = slots.len();
-        let stage_of = |slots: usize| {
-            hover_stage(
+        // Hover e: P5, lengthened by whole slots only if P6 stays over budget. Where P6 alone
+        // (no P7) cannot meet the budget in the planned hover, it starts at the length where it
+        // can: P5 then succeeds at once instead of after failed alternations. The remaining
+        // bound already counts those slots.
+        let point = &hover.points[e];
+        let mut extra = probed[e];
+        loop {
+            if let Some(err) = over(extra) {
+                return Err(err);
+            }
+            let stage = hover_stage(
                 scenario,
                 current,
                 &hover_params,
-                &point,
-                usv_prev,
-                slots,
-                n_before as f64 * p.slot,
-            )
-        };
-        // Where P6 alone (no P7) cannot meet the budget in the planned hover, start at the
-        // length where it can: P5 then succeeds at once instead of after failed alternations.
-        // The remaining bound already counts those slots.
-        let mut extra = probed[e];
-        let solution = loop {
-            let lengthened = (extra - probed[e]) as f64 * p.slot * p.hover_power();
-            if let Some(err) = over(e, spent + lengthened) {
-                return Err(err);
-            }
-            let stage = stage_of(point.hover_slots + extra);
+                point,
+                point.usv_arrive,
+                point.hover_slots + extra,
+                first_n as f64 * p.slot,
+            );
             match stage.solve(None) {
-                Ok(sol) if sol.excess <= 1e-6 => break sol,
+                Ok(sol) if sol.excess <= 1e-6 => {
+                    return Ok(Solved::Hovering(
+                        sol,
+                        extra,
+                        t.elapsed().as_secs_f64() * 1e3,
+                    ));
+                }
                 Ok(sol) if extra >= MAX_EXTRA_HOVER_SLOTS => {
                     return Err(PlanError::HoverInfeasible {
                         stage: e,
@@ -676,39 +666,129 @@ pub fn plan_stages_capped(
                 Err(source) => return Err(PlanError::Hovering { stage: e, source }),
                 Ok(_) => unreachable!("handled above"),
             }
-        };
-        hover.points[e].hover_slots += extra;
-        let q = at_altitude(p, &point.position);
-        for (i, b) in solution.beams.iter().enumerate() {
-            let n = slots.len() + 1;
-            let usv = solution.usv[i + 1];
-            let radio = b.power;
-            let energy_j = EnergySplit {
-                uav_propulsion: p.slot * p.hover_power(),
-                uav_radio: p.slot * radio,
-                usv: usv_slot_energy(p, current, &solution.usv[i], &usv, (n - 1) as f64 * p.slot),
-            };
-            slots.push(Slot {
-                n,
-                mode: Mode::Hovering,
-                stage: e,
-                uav: q,
-                usv,
-                w: Beam(b.w.clone()),
-                v: b.v.iter().map(|(k, v)| (*k, Beam(v.clone()))).collect(),
-                energy_j,
-            });
         }
-        reports.push(StageReport {
-            stage: e,
-            mode: Mode::Hovering,
-            slots: point.hover_slots + extra,
-            sca: None,
-            alternation: Some(solution.report.clone()),
-            extra_hover_slots: extra,
-            solve_ms: t.elapsed().as_secs_f64() * 1e3,
+    };
+    // Each stage's first slot when every hover keeps its probed length.
+    let mut starts = Vec::with_capacity(2 * e_count + 1);
+    let mut n = 0;
+    for e in 0..=e_count {
+        starts.push(n);
+        n += hover.flying_slots[e];
+        if let Some(h) = hover.points.get(e) {
+            starts.push(n);
+            n += h.hover_slots + probed[e];
+        }
+    }
+    let mut early: Vec<Option<Result<Solved, PlanError>>> = if cap_j.is_none() {
+        // The longest first, one stage per task, so that two cores share them evenly.
+        let mut jobs: Vec<usize> = (0..starts.len()).collect();
+        jobs.sort_by_key(|&j| {
+            let e = j / 2;
+            let slots = match j % 2 {
+                0 => hover.flying_slots[e],
+                _ => hover.points[e].hover_slots + probed[e],
+            };
+            std::cmp::Reverse(slots)
         });
-        usv_prev = point.usv_leave;
+        let solved: Vec<(usize, Result<Solved, PlanError>)> = jobs
+            .par_iter()
+            .with_max_len(1)
+            .map(|&j| (j, solve(j, starts[j], &|_| None)))
+            .collect();
+        let mut early: Vec<Option<Result<Solved, PlanError>>> =
+            (0..starts.len()).map(|_| None).collect();
+        for (j, r) in solved {
+            early[j] = Some(r);
+        }
+        early
+    } else {
+        (0..starts.len()).map(|_| None).collect()
+    };
+    let mut slots: Vec<Slot> = Vec::new();
+    let mut reports = Vec::new();
+    let mut spent = 0.0;
+    let mut added = vec![0; e_count];
+    for job in 0..starts.len() {
+        let e = job / 2;
+        let first_n = slots.len();
+        let over = |stage: usize, energy_j: f64| match cap_j {
+            Some(cap) if energy_j > cap => Some(PlanError::Abandoned {
+                stage,
+                energy_kj: energy_j / 1e3,
+                cap_kj: cap / 1e3,
+            }),
+            _ => None,
+        };
+        let lengthened = |extra: usize| {
+            over(
+                e,
+                spent + (extra - probed[e]) as f64 * p.slot * p.hover_power(),
+            )
+        };
+        let solved = match early[job].take() {
+            Some(r) if starts[job] == first_n => r,
+            _ => solve(job, first_n, &lengthened),
+        }?;
+        match solved {
+            Solved::Flying(sol, ms) => {
+                flying_slots(scenario, current, e, &sol, first_n, &mut slots);
+                spent = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
+                    + remaining_bound(scenario, current, &hover, &probed, e);
+                if let Some(err) = over(e, spent) {
+                    return Err(err);
+                }
+                reports.push(StageReport {
+                    stage: e,
+                    mode: Mode::Flying,
+                    slots: hover.flying_slots[e],
+                    sca: Some(sol.report),
+                    alternation: None,
+                    extra_hover_slots: 0,
+                    solve_ms: ms,
+                });
+            }
+            Solved::Hovering(solution, extra, ms) => {
+                let q = at_altitude(p, &hover.points[e].position);
+                for (i, b) in solution.beams.iter().enumerate() {
+                    let n = slots.len() + 1;
+                    let usv = solution.usv[i + 1];
+                    let energy_j = EnergySplit {
+                        uav_propulsion: p.slot * p.hover_power(),
+                        uav_radio: p.slot * b.power,
+                        usv: usv_slot_energy(
+                            p,
+                            current,
+                            &solution.usv[i],
+                            &usv,
+                            (n - 1) as f64 * p.slot,
+                        ),
+                    };
+                    slots.push(Slot {
+                        n,
+                        mode: Mode::Hovering,
+                        stage: e,
+                        uav: q,
+                        usv,
+                        w: Beam(b.w.clone()),
+                        v: b.v.iter().map(|(k, v)| (*k, Beam(v.clone()))).collect(),
+                        energy_j,
+                    });
+                }
+                reports.push(StageReport {
+                    stage: e,
+                    mode: Mode::Hovering,
+                    slots: hover.points[e].hover_slots + extra,
+                    sca: None,
+                    alternation: Some(solution.report),
+                    extra_hover_slots: extra,
+                    solve_ms: ms,
+                });
+                added[e] = extra;
+            }
+        }
+    }
+    for (h, extra) in hover.points.iter_mut().zip(added) {
+        h.hover_slots += extra;
     }
     let mut plan = Plan::from_hover(scenario, method, &hover);
     let total = slots
