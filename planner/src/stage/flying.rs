@@ -13,7 +13,10 @@
 //! * the induced-power term uses the paper's ξ trick (xi2)–(hov7): `U1 ξ[n]` with
 //!   `1/ξ² ≤ ξ² + ‖v[n]‖²/v0²`, the right-hand side replaced by its first-order lower bound at the
 //!   previous iterate (`ξ² g ≥ 1`), the parasite term `‖v‖³` by [`Problem::cube_le`] (second-order cones);
-//! * the current is evaluated at the previous iterate's USV positions;
+//! * the current is taken to first order around the previous iterate's USV positions,
+//!   `v_w(b) ≈ v_w(b⁰) + J(b⁰)(b − b⁰)` (a Gauss-Newton model of (h111): still a convex
+//!   quadratic, exact in value and slope at `b⁰`). Holding it constant instead, as the paper
+//!   does, ended 0.1–1 kJ higher on every built-in scenario and generated layout measured;
 //! * the obstacle keep-out (p0-3) is linearized around the previous iterate (supporting
 //!   half-planes), softened by slacks with an exact penalty so that a start that crosses an
 //!   obstacle still gives a solvable problem; the penalty drives the slacks to zero. A slot
@@ -222,7 +225,7 @@ impl FlyingStage<'_> {
             pr.rotated_soc(v(s) * sqrt_k - h2, c(1.0), off.to_vec());
             pr.minimize_square(dt * scale, &v(s));
             // USV: speed limit and energy α ‖Δb/δ − v_w(b^κ[n])‖² δ (h111).
-            let w = self.current.velocity_at(&x.usv[n], t);
+            let w = super::LocalCurrent::new(self.current, &x.usv[n], t);
             super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
             // Obstacles (p0-3), linearized with penalized slack.
             // Only the obstacles the USV can reach by slot n from the stage's fixed ends.

@@ -72,7 +72,10 @@ impl UsvStep<'_> {
         }
         for n in 1..=n_slots {
             let t = self.start_time + (n - 1) as f64 * dt;
-            let w = self.current.velocity_at(&self.path[n], t);
+            // The current fixed at the previous iterate (the paper's P7). Its first-order
+            // model, which P4 uses, made k32 2.4 kJ worse here: the trust region is small and
+            // the radio price dominates the step.
+            let w = super::LocalCurrent::fixed(self.current, &self.path[n], t);
             super::usv_slot_terms(&mut pr, p, &b[n - 1], &b[n], &w, scale);
         }
         if vars.is_empty() {
