@@ -594,7 +594,7 @@ pub fn plan_stages_capped(
      -> Result<Solved, PlanError> {
         let e = job / 2;
         let t = Instant::now();
-        if job % 2 == 0 {
+        if job.is_multiple_of(2) {
             let (uav_from, usv_from) = match e {
                 0 => (scenario.start, scenario.start),
                 _ => (hover.points[e - 1].position, hover.points[e - 1].usv_leave),
