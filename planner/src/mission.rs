@@ -834,6 +834,24 @@ mod tests {
     }
 
     #[test]
+    fn stages_in_parallel_give_the_plan_of_the_sequential_order() {
+        // Without a cap the stages are solved in parallel; a cap no plan reaches keeps the
+        // sequential order. Same plan, slot for slot.
+        let s = scenarios::builtin("wave3").unwrap().scenario;
+        let hover =
+            crate::hover::plan::plan_hover_with(&s, &s.current, &HoverOptions::default()).unwrap();
+        let run = |cap| {
+            plan_stages_capped(&s, &s.current, Method::Proposed, hover.clone(), cap, None).unwrap()
+        };
+        let (parallel, sequential) = (run(None), run(Some(1e12)));
+        assert_eq!(parallel.plan.slots, sequential.plan.slots);
+        assert_eq!(parallel.hover.points, sequential.hover.points);
+        assert_eq!(parallel.plan.energy_kj, sequential.plan.energy_kj);
+        let extra = |m: &Mission| m.stages.iter().map(|r| r.extra_hover_slots).sum::<usize>();
+        assert_eq!(extra(&parallel), extra(&sequential));
+    }
+
+    #[test]
     fn least_passing_finds_the_threshold_of_a_monotone_test() {
         for t in 0..=PROBE_MAX_EXTRA {
             let calls = std::cell::Cell::new(0);
