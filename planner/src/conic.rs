@@ -135,6 +135,9 @@ pub struct Problem {
     q: Vec<f64>,
     rows: Vec<Affine>,
     cones: Vec<Cone>,
+    /// Relative gap and feasibility tolerances and the KKT's static regularization, when not
+    /// the defaults ([`Problem::set_accuracy`]).
+    tolerance: Option<(f64, f64, f64)>,
 }
 
 /// A solved problem: primal point and objective.
@@ -167,6 +170,13 @@ impl Problem {
     /// An empty problem.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Solves to relative gap `gap` and feasibility `feas` with static KKT regularization
+    /// `reg`, instead of the defaults (1e-6, 1e-7, Clarabel's 1e-8). The residuals cannot fall
+    /// much below `reg`, so a tolerance near it costs many idle iterations.
+    pub fn set_accuracy(&mut self, gap: f64, feas: f64, reg: f64) {
+        self.tolerance = Some((gap, feas, reg));
     }
 
     /// Adds a block of `len` scalar variables named `name`; returns their indices.
@@ -376,6 +386,13 @@ impl Problem {
             .tol_feas(1e-7)
             .iterative_refinement_reltol(1e-7)
             .iterative_refinement_abstol(1e-8);
+        if let Some((gap, feas, reg)) = self.tolerance {
+            builder
+                .tol_gap_abs(gap)
+                .tol_gap_rel(gap)
+                .tol_feas(feas)
+                .static_regularization_constant(reg);
+        }
         if conservative {
             builder
                 .max_iter(500)

@@ -42,6 +42,10 @@ pub const PENALTY: f64 = 1e5;
 /// Largest number of SCA iterations of P4.
 pub const MAX_ITERATIONS: usize = 30;
 
+/// Relative gap and feasibility tolerance of each P4 subproblem (the KKT regularization a
+/// hundredth of it).
+pub const ACCURACY: f64 = 1e-8;
+
 /// One flying stage.
 pub struct FlyingStage<'a> {
     /// Parameters.
@@ -222,7 +226,11 @@ impl FlyingStage<'_> {
                 q[n][0].clone() - b[n][0].clone(),
                 q[n][1].clone() - b[n][1].clone(),
             ];
-            pr.rotated_soc(v(s) * sqrt_k - h2, c(1.0), off.to_vec());
+            // Divided through by sqrt(K) (about 1e4 m²/√W): with those coefficients in the
+            // cone Clarabel took 40-65 iterations per solve, about 15-30 without.
+            let l = sqrt_k.sqrt();
+            let off: Vec<_> = off.iter().map(|e| e.clone() * (1.0 / l)).collect();
+            pr.rotated_soc(v(s) - h2 / sqrt_k, c(1.0), off);
             pr.minimize_square(dt * scale, &v(s));
             // USV: speed limit and energy α ‖Δb/δ − v_w(b^κ[n])‖² δ (h111).
             let w = super::LocalCurrent::new(self.current, &x.usv[n], t);
@@ -242,6 +250,11 @@ impl FlyingStage<'_> {
                 super::keep_out(&mut pr, &b[n], &x.usv[n], near, PENALTY * scale);
             }
         }
+        // The SCA's line search compares true energies that differ by a few joules at the
+        // tail, so the subproblem is solved tighter than the default (measured on 11 layouts and
+        // the built-ins: lower energies on nearly all, and with the rate cone normalized no more
+        // interior-point iterations).
+        pr.set_accuracy(ACCURACY, ACCURACY, 1e-2 * ACCURACY);
         let sol = pr.solve()?;
         let mut out = x.clone();
         for (i, (qq, bb)) in qv.iter().zip(&bv).enumerate() {
