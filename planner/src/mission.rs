@@ -179,11 +179,12 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV), so such a
     // candidate comes after the others and is dropped once another plan is complete.
     let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
-    let probe = |i: usize, stop_j: f64, stop_at_hopeless: bool| {
-        probe_extra_slots(
+    let probe = |i: usize, known: &[Option<usize>], stop_j: f64, stop_at_hopeless: bool| {
+        resume_probe(
             scenario,
             &scenario.current,
             &list[i].hover,
+            known,
             stop_j,
             stop_at_hopeless,
         )
@@ -210,7 +211,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         }
         let done: Vec<(usize, Vec<Option<usize>>)> = chunk
             .par_iter()
-            .map(|&i| (i, probe(i, least, true)))
+            .map(|&i| (i, probe(i, &[], least, true)))
             .collect();
         for (i, x) in done {
             if complete(i, &x) && hopeless(&x).is_none() {
@@ -258,7 +259,12 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
             // Complete unless a cap makes the rest moot.
-            _ => probe(i, cap.unwrap_or(f64::INFINITY), cap.is_some()),
+            known => probe(
+                i,
+                known.as_deref().unwrap_or(&[]),
+                cap.unwrap_or(f64::INFINITY),
+                cap.is_some(),
+            ),
         };
         let figure_j = figure(i, &x);
         if let Some(err) = verdict(figure_j, Some(&x)) {
@@ -491,13 +497,32 @@ pub fn probe_extra_slots(
     stop_j: f64,
     stop_at_hopeless: bool,
 ) -> Vec<Option<usize>> {
+    resume_probe(scenario, current, hover, &[], stop_j, stop_at_hopeless)
+}
+
+/// [`probe_extra_slots`] with the first hovers' results `known` from an earlier, stopped
+/// probe: the same result, without solving those hovers again.
+fn resume_probe(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    hover: &HoverPlan,
+    known: &[Option<usize>],
+    stop_j: f64,
+    stop_at_hopeless: bool,
+) -> Vec<Option<usize>> {
     let p = &scenario.params;
     let params = hover_params(p);
+    // Hover e's first slot (the probe's hovers keep their planned lengths).
+    let mut starts = Vec::with_capacity(hover.points.len());
     let mut n_before = 0;
-    let mut out = Vec::with_capacity(hover.points.len());
     for (e, point) in hover.points.iter().enumerate() {
         n_before += hover.flying_slots[e];
-        let probe = |extra: usize| {
+        starts.push(n_before);
+        n_before += point.hover_slots;
+    }
+    let least = |e: usize| {
+        let point = &hover.points[e];
+        least_passing(|extra: usize| {
             hover_stage(
                 scenario,
                 current,
@@ -505,17 +530,33 @@ pub fn probe_extra_slots(
                 point,
                 point.usv_arrive,
                 point.hover_slots + extra,
-                n_before as f64 * p.slot,
+                starts[e] as f64 * p.slot,
             )
             .probe_feasible()
             .unwrap_or(false)
+        })
+    };
+    // The hovers are independent: as many at a time as there are threads, the stop checks
+    // then applied in order (a hover probed past the stop is the price of the parallelism).
+    let threads = rayon::current_num_threads().max(1);
+    let mut out: Vec<Option<usize>> = Vec::with_capacity(hover.points.len());
+    let mut ahead: Vec<Option<usize>> = Vec::new();
+    for e in 0..hover.points.len() {
+        let k = match known.get(e) {
+            Some(&k) => k,
+            None => {
+                if ahead.is_empty() {
+                    let to = hover.points.len().min(e + threads);
+                    ahead = (e..to).into_par_iter().map(least).collect();
+                    ahead.reverse();
+                }
+                ahead.pop().expect("a window covers this hover")
+            }
         };
-        let k = least_passing(probe);
         out.push(k);
         if k.is_none() && stop_at_hopeless {
             break;
         }
-        n_before += point.hover_slots;
         let found = out.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power();
         if hover.estimated_energy_j + found >= stop_j {
             break;
@@ -567,7 +608,9 @@ enum Solved {
 /// Given the hover plan every stage's end points are fixed, so without a cap the stages are
 /// solved in parallel, each hover at its probed length; a stage whose start slot then moves
 /// (a hover lengthened beyond its probe) is solved again at its real start, so the plan is the
-/// one the sequential order gives. Under a cap they run in order, to stop early.
+/// one the sequential order gives. Under a cap they are solved a few at a time (as many as
+/// there are threads) and checked in order, to stop early; a hover that needed lengthening is
+/// solved again in order, with the cap checked at each length.
 pub fn plan_stages_capped(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -704,6 +747,7 @@ pub fn plan_stages_capped(
     } else {
         (0..starts.len()).map(|_| None).collect()
     };
+    let threads = rayon::current_num_threads().max(1);
     let mut slots: Vec<Slot> = Vec::new();
     let mut reports = Vec::new();
     let mut spent = 0.0;
@@ -725,8 +769,32 @@ pub fn plan_stages_capped(
                 spent + (extra - probed[e]) as f64 * p.slot * p.hover_power(),
             )
         };
+        if cap_j.is_some() && early[job].is_none() {
+            // Under a cap, as many stages ahead as there are threads, solved together: a stage
+            // solved past the one that abandons the candidate is the price of the parallelism.
+            let window: Vec<usize> = (job..starts.len().min(job + threads)).collect();
+            let solved: Vec<(usize, Result<Solved, PlanError>)> = window
+                .par_iter()
+                .with_max_len(1)
+                .map(|&j| (j, solve(j, starts[j], &|_| None)))
+                .collect();
+            for (j, r) in solved {
+                early[j] = Some(r);
+            }
+        }
+        // A stage solved ahead counts if it starts where it was assumed to and, under a cap, a
+        // hover only if it kept its probed length (lengthening is where the cap is checked).
+        let usable = |r: &Result<Solved, PlanError>| {
+            starts[job] == first_n
+                && (cap_j.is_none()
+                    || match r {
+                        Ok(Solved::Hovering(_, extra, _)) => *extra == probed[e],
+                        Ok(Solved::Flying(..)) => true,
+                        Err(_) => job.is_multiple_of(2),
+                    })
+        };
         let solved = match early[job].take() {
-            Some(r) if starts[job] == first_n => r,
+            Some(r) if usable(&r) => r,
             _ => solve(job, first_n, &lengthened),
         }?;
         match solved {
@@ -831,6 +899,12 @@ mod tests {
         let short = probe_extra_slots(&s, &s.current, &hover, f64::INFINITY, true);
         assert_eq!(short.len(), first_none.unwrap() + 1);
         assert_eq!(short[..], full[..short.len()]);
+        // Resumed from the stopped probe, it completes to the same entries.
+        let resumed = resume_probe(&s, &s.current, &hover, &short, f64::INFINITY, false);
+        assert_eq!(resumed, full);
+        // And a resumed probe stops where a fresh one with its limits would.
+        let again = resume_probe(&s, &s.current, &hover, &full, f64::INFINITY, true);
+        assert_eq!(again, short);
     }
 
     #[test]

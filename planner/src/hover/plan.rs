@@ -632,9 +632,14 @@ mod tests {
             let d = distance(&at_altitude(&s.params, &hp.position), &s.targets[0]);
             let gamma = mrt_sensing_snr(&s.params, s.params.p_sense, d);
             let want = (s.params.gamma_s_total() / gamma).ceil().max(1.0) as usize;
+            // P3 may hover longer than sensing needs (to let the USV sail during the hover);
+            // then its time, rounded up to whole slots, decides.
+            let p3 = slots(h.refined.hover_time[0], s.params.slot);
             assert_eq!(
-                hp.hover_slots, want,
-                "target {target:?}, beta {beta}: γ = {gamma}"
+                hp.hover_slots,
+                want.max(p3),
+                "target {target:?}, beta {beta}: γ = {gamma}, P3 {} s",
+                h.refined.hover_time[0]
             );
         }
     }

@@ -322,9 +322,11 @@ pub fn separated_start(
     best.map(|(_, q)| q)
 }
 
-/// The starting point of the SCA: centroids (or separated starts) as hover points, the USV right below the UAV
-/// (pushed out of obstacles), hover times from (timeconstraint) at the centroids, flying times
-/// at the team's cruise speed.
+/// The starting point of the SCA: centroids (or separated starts) as hover points; the USV's
+/// stage end points on their stand-off circles, chosen by [`usv_end_points`] (or, without a
+/// stand-off band, at the stand-off radius towards the previous and the next hover point,
+/// turned away from obstacles); hover times from (timeconstraint) at the hover points, flying
+/// times at the team's cruise speed.
 pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     let p = input.params;
     let e_count = input.e();
@@ -350,6 +352,12 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
             })?;
             out.push(b);
         }
+    }
+    // On the stand-off circles, the end points of least chain energy rather than the ones facing
+    // the neighbours (see [`usv_end_points`]).
+    if let Some(ends) = usv_end_points(input, &hover) {
+        arrive = ends.iter().map(|x| x.0).collect();
+        leave = ends.iter().map(|x| x.1).collect();
     }
     let cruise = usv_cruise_speed(p);
     let mut flying_time = Vec::with_capacity(e_count + 1);
@@ -378,6 +386,116 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
         hover_time,
         path_length,
     })
+}
+
+/// Angles tried per stand-off circle by [`usv_end_points`].
+const END_POINT_ANGLES: usize = 36;
+
+/// The USV's stage end points on the stand-off circles, `(arrive, leave)` per hover point, chosen
+/// by dynamic programming over [`END_POINT_ANGLES`] angles per circle for the least energy of the
+/// chain start → arrive₀ → leave₀ → arrive₁ → ... → end: each flying leg at the duration
+/// [`initial_point`] gives it (the team's cruise speed, the USV's speed limit), with the UAV's
+/// propulsion over that time and the USV's energy against the current sampled along the leg;
+/// each hover at its required time, or longer if the USV needs it to sail from its arrival to
+/// its departure point, with the hovering UAV's power and the USV's energy. `None` when no
+/// hover has a stand-off band (the USV may wait under the UAV) or some circle has no point
+/// outside the obstacles.
+///
+/// Why: the stand-off band `‖b − q‖ ≥ lo` is linearized at the previous iterate, which lets a
+/// USV end point turn only by `acos(lo / hi)` around its hover point per SCA iteration. From
+/// end points pointing at the neighbours P3 spends most of its iterations turning them (its
+/// objective falling by about a third per iteration).
+fn usv_end_points(
+    input: &RefineInput<'_>,
+    hover: &[Vector2<f64>],
+) -> Option<Vec<(Vector2<f64>, Vector2<f64>)>> {
+    let p = input.params;
+    let e_count = input.e();
+    if e_count == 0 || (0..e_count).all(|e| input.usv_band(e).0 <= 0.0) {
+        return None;
+    }
+    let cruise = usv_cruise_speed(p);
+    let circles: Vec<Vec<Option<Vector2<f64>>>> = (0..e_count)
+        .map(|e| {
+            let (lo, hi) = input.usv_band(e);
+            let r = input.standoff[e].clamp(lo, hi);
+            (0..END_POINT_ANGLES)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::TAU / END_POINT_ANGLES as f64;
+                    let b = hover[e] + Vector2::new(a.cos(), a.sin()) * r;
+                    input
+                        .obstacles
+                        .iter()
+                        .all(|o| o.clearance(&b) >= crate::stage::OBSTACLE_BUFFER)
+                        .then_some(b)
+                })
+                .collect()
+        })
+        .collect();
+    // A flying leg: the UAV over `dq`, the USV from `from` to `to`.
+    let fly = |dq: f64, from: &Vector2<f64>, to: &Vector2<f64>| {
+        let db = (to - from).norm();
+        let t = (dq.max(db) / cruise)
+            .max(db / (0.9 * p.v_usv_max))
+            .max(p.slot);
+        t * (uav_propulsion_power(p, dq / t) + p.p_comm) + input.usv_leg_energy(from, to, t)
+    };
+    // A hover: the UAV waits at least its required time and for the USV.
+    let hold = |e: usize, t_req: f64, from: &Vector2<f64>, to: &Vector2<f64>| {
+        let t = t_req.max((to - from).norm() / (0.9 * p.v_usv_max));
+        t * (p.hover_power() + input.hover_radio(e)) + input.usv_leg_energy(from, to, t)
+    };
+    let uav_leg = |e: usize| {
+        let from = if e == 0 { input.start } else { hover[e - 1] };
+        let to = if e < e_count { hover[e] } else { input.end };
+        (to - from).norm()
+    };
+    // One layer of the chain: the least cost of reaching each point of `to` from `prev`.
+    let layer = |prev: &[(f64, Option<Vector2<f64>>)],
+                 to: &[Option<Vector2<f64>>],
+                 step: &dyn Fn(&Vector2<f64>, &Vector2<f64>) -> f64|
+     -> (Vec<f64>, Vec<usize>) {
+        let mut cost = vec![f64::INFINITY; to.len()];
+        let mut parent = vec![0; to.len()];
+        for (k, b) in to.iter().enumerate() {
+            let Some(b) = b else { continue };
+            for (j, (c0, a)) in prev.iter().enumerate() {
+                let Some(a) = a else { continue };
+                let c = c0 + step(a, b);
+                if c < cost[k] {
+                    cost[k] = c;
+                    parent[k] = j;
+                }
+            }
+        }
+        (cost, parent)
+    };
+    let mut prev: Vec<(f64, Option<Vector2<f64>>)> = vec![(0.0, Some(input.start))];
+    let mut parents: Vec<Vec<usize>> = Vec::with_capacity(2 * e_count);
+    for e in 0..e_count {
+        let dq = uav_leg(e);
+        let (cost, parent) = layer(&prev, &circles[e], &|a, b| fly(dq, a, b));
+        parents.push(parent);
+        prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
+        let t_req = input.required_hover_time(e, &hover[e]);
+        let (cost, parent) = layer(&prev, &circles[e], &|a, b| hold(e, t_req, a, b));
+        parents.push(parent);
+        prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
+    }
+    let dq = uav_leg(e_count);
+    let (cost, parent) = layer(&prev, &[Some(input.end)], &|a, b| fly(dq, a, b));
+    if !cost[0].is_finite() {
+        return None;
+    }
+    let mut k = parent[0];
+    let mut out = vec![(Vector2::zeros(), Vector2::zeros()); e_count];
+    for e in (0..e_count).rev() {
+        out[e].1 = circles[e][k]?;
+        k = parents[2 * e + 1][k];
+        out[e].0 = circles[e][k]?;
+        k = parents[2 * e][k];
+    }
+    Some(out)
 }
 
 /// Variable indices of one SCA subproblem.
