@@ -409,47 +409,18 @@ fn usv_end_points(
     input: &RefineInput<'_>,
     hover: &[Vector2<f64>],
 ) -> Option<Vec<(Vector2<f64>, Vector2<f64>)>> {
-    let p = input.params;
     let e_count = input.e();
     if e_count == 0 || (0..e_count).all(|e| input.usv_band(e).0 <= 0.0) {
         return None;
     }
-    let cruise = usv_cruise_speed(p);
+    let chain = EndPointChain::new(input, hover);
     let circles: Vec<Vec<Option<Vector2<f64>>>> = (0..e_count)
         .map(|e| {
-            let (lo, hi) = input.usv_band(e);
-            let r = input.standoff[e].clamp(lo, hi);
             (0..END_POINT_ANGLES)
-                .map(|k| {
-                    let a = k as f64 * std::f64::consts::TAU / END_POINT_ANGLES as f64;
-                    let b = hover[e] + Vector2::new(a.cos(), a.sin()) * r;
-                    input
-                        .obstacles
-                        .iter()
-                        .all(|o| o.clearance(&b) >= crate::stage::OBSTACLE_BUFFER)
-                        .then_some(b)
-                })
+                .map(|k| chain.on_circle(e, k))
                 .collect()
         })
         .collect();
-    // A flying leg: the UAV over `dq`, the USV from `from` to `to`.
-    let fly = |dq: f64, from: &Vector2<f64>, to: &Vector2<f64>| {
-        let db = (to - from).norm();
-        let t = (dq.max(db) / cruise)
-            .max(db / (0.9 * p.v_usv_max))
-            .max(p.slot);
-        t * (uav_propulsion_power(p, dq / t) + p.p_comm) + input.usv_leg_energy(from, to, t)
-    };
-    // A hover: the UAV waits at least its required time and for the USV.
-    let hold = |e: usize, t_req: f64, from: &Vector2<f64>, to: &Vector2<f64>| {
-        let t = t_req.max((to - from).norm() / (0.9 * p.v_usv_max));
-        t * (p.hover_power() + input.hover_radio(e)) + input.usv_leg_energy(from, to, t)
-    };
-    let uav_leg = |e: usize| {
-        let from = if e == 0 { input.start } else { hover[e - 1] };
-        let to = if e < e_count { hover[e] } else { input.end };
-        (to - from).norm()
-    };
     // One layer of the chain: the least cost of reaching each point of `to` from `prev`.
     let layer = |prev: &[(f64, Option<Vector2<f64>>)],
                  to: &[Option<Vector2<f64>>],
@@ -473,17 +444,15 @@ fn usv_end_points(
     let mut prev: Vec<(f64, Option<Vector2<f64>>)> = vec![(0.0, Some(input.start))];
     let mut parents: Vec<Vec<usize>> = Vec::with_capacity(2 * e_count);
     for e in 0..e_count {
-        let dq = uav_leg(e);
-        let (cost, parent) = layer(&prev, &circles[e], &|a, b| fly(dq, a, b));
+        let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.fly(e, a, b));
         parents.push(parent);
         prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
-        let t_req = input.required_hover_time(e, &hover[e]);
-        let (cost, parent) = layer(&prev, &circles[e], &|a, b| hold(e, t_req, a, b));
+        let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.hold(e, a, b));
         parents.push(parent);
         prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
     }
-    let dq = uav_leg(e_count);
-    let (cost, parent) = layer(&prev, &[Some(input.end)], &|a, b| fly(dq, a, b));
+    let last = |a: &Vector2<f64>, b: &Vector2<f64>| chain.fly(e_count, a, b);
+    let (cost, parent) = layer(&prev, &[Some(input.end)], &last);
     if !cost[0].is_finite() {
         return None;
     }
@@ -496,6 +465,77 @@ fn usv_end_points(
         k = parents[2 * e][k];
     }
     Some(out)
+}
+
+/// The energy model of [`usv_end_points`]' chain.
+struct EndPointChain<'a, 'b> {
+    input: &'a RefineInput<'b>,
+    hover: &'a [Vector2<f64>],
+    cruise: f64,
+}
+
+impl<'a, 'b> EndPointChain<'a, 'b> {
+    fn new(input: &'a RefineInput<'b>, hover: &'a [Vector2<f64>]) -> Self {
+        let cruise = usv_cruise_speed(input.params);
+        Self {
+            input,
+            hover,
+            cruise,
+        }
+    }
+
+    /// Point `k` of [`END_POINT_ANGLES`] on hover `e`'s stand-off circle, if outside every
+    /// obstacle.
+    fn on_circle(&self, e: usize, k: usize) -> Option<Vector2<f64>> {
+        let (lo, hi) = self.input.usv_band(e);
+        let r = self.input.standoff[e].clamp(lo, hi);
+        let a = k as f64 * std::f64::consts::TAU / END_POINT_ANGLES as f64;
+        let b = self.hover[e] + Vector2::new(a.cos(), a.sin()) * r;
+        self.input
+            .obstacles
+            .iter()
+            .all(|o| o.clearance(&b) >= crate::stage::OBSTACLE_BUFFER)
+            .then_some(b)
+    }
+
+    /// Flying leg `e` (into hover `e`, or to the end point): the UAV's propulsion and the USV
+    /// from `from` to `to`, at the duration [`initial_point`] gives the leg.
+    fn fly(&self, e: usize, from: &Vector2<f64>, to: &Vector2<f64>) -> f64 {
+        let (p, input) = (self.input.params, self.input);
+        let q_from = if e == 0 {
+            input.start
+        } else {
+            self.hover[e - 1]
+        };
+        let q_to = self.hover.get(e).copied().unwrap_or(input.end);
+        let dq = (q_to - q_from).norm();
+        let db = (to - from).norm();
+        let t = (dq.max(db) / self.cruise)
+            .max(db / (0.9 * p.v_usv_max))
+            .max(p.slot);
+        t * (uav_propulsion_power(p, dq / t) + p.p_comm) + input.usv_leg_energy(from, to, t)
+    }
+
+    /// Hover `e`: the UAV waits its required time, or longer for the USV to sail from `from`
+    /// to `to`.
+    fn hold(&self, e: usize, from: &Vector2<f64>, to: &Vector2<f64>) -> f64 {
+        let (p, input) = (self.input.params, self.input);
+        let t_req = input.required_hover_time(e, &self.hover[e]);
+        let t = t_req.max((to - from).norm() / (0.9 * p.v_usv_max));
+        t * (p.hover_power() + input.hover_radio(e)) + input.usv_leg_energy(from, to, t)
+    }
+
+    /// The whole chain's energy for the end points `ends` (arrive, leave) per hover.
+    #[cfg(test)]
+    fn cost(&self, ends: &[(Vector2<f64>, Vector2<f64>)]) -> f64 {
+        let mut at = self.input.start;
+        let mut total = 0.0;
+        for (e, (arrive, leave)) in ends.iter().enumerate() {
+            total += self.fly(e, &at, arrive) + self.hold(e, arrive, leave);
+            at = *leave;
+        }
+        total + self.fly(ends.len(), &at, &self.input.end)
+    }
 }
 
 /// Variable indices of one SCA subproblem.
@@ -754,4 +794,92 @@ pub fn refine_capped(
         blend,
     )
     .map_err(|(iteration, source)| RefineError::Solve { iteration, source })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hover::cluster::Cluster;
+    use models::Current;
+
+    #[test]
+    fn the_end_point_chain_is_optimal_over_its_angles() {
+        let params = Params {
+            beta_dbm: 11.79,
+            ..Params::default()
+        };
+        let current = Current::Wave { vw_max: 1.0 };
+        let obstacles = [Obstacle {
+            center: Vector2::new(130.0, 60.0),
+            radius: 10.0,
+        }];
+        let targets = [Vector2::new(100.0, 80.0), Vector2::new(190.0, 150.0)];
+        let clusters = [
+            Cluster {
+                centroid: targets[0],
+                targets: vec![0],
+            },
+            Cluster {
+                centroid: targets[1],
+                targets: vec![1],
+            },
+        ];
+        let input = RefineInput {
+            params: &params,
+            current: &current,
+            obstacles: &obstacles,
+            targets: &targets,
+            start: Vector2::new(0.0, 0.0),
+            end: Vector2::new(300.0, 300.0),
+            clusters: clusters.iter().collect(),
+            order_options: OrderOptions::default(),
+            standoff: vec![40.0, 60.0],
+            separation: vec![None, None],
+            start_hover: targets.to_vec(),
+            fixed_hover: true,
+            hover_radius: None,
+            warm_start: None,
+        };
+        let ends = usv_end_points(&input, &targets).expect("a chain exists");
+        let chain = EndPointChain::new(&input, &targets);
+        let best = chain.cost(&ends);
+        // Every end point on its circle and outside the obstacle.
+        for (e, (a, l)) in ends.iter().enumerate() {
+            let (lo, hi) = input.usv_band(e);
+            let r = input.standoff[e].clamp(lo, hi);
+            for b in [a, l] {
+                assert!(((b - targets[e]).norm() - r).abs() < 1e-9);
+                assert!(obstacles[0].clearance(b) >= crate::stage::OBSTACLE_BUFFER);
+            }
+        }
+        // No other choice of one end point on the grid is cheaper.
+        for e in 0..2 {
+            for side in 0..2 {
+                for k in 0..END_POINT_ANGLES {
+                    let Some(b) = chain.on_circle(e, k) else {
+                        continue;
+                    };
+                    let mut other = ends.clone();
+                    if side == 0 {
+                        other[e].0 = b;
+                    } else {
+                        other[e].1 = b;
+                    }
+                    assert!(
+                        chain.cost(&other) >= best - 1e-9,
+                        "hover {e}, side {side}, k {k}"
+                    );
+                }
+            }
+        }
+        // And it beats end points facing the neighbours, the start it replaced.
+        let facing = |e: usize, toward: Vector2<f64>| {
+            targets[e] + (toward - targets[e]).normalize() * input.standoff[e]
+        };
+        let old = vec![
+            (facing(0, input.start), facing(0, targets[1])),
+            (facing(1, targets[0]), facing(1, input.end)),
+        ];
+        assert!(best < chain.cost(&old), "{best} vs {}", chain.cost(&old));
+    }
 }
