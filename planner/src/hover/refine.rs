@@ -391,15 +391,15 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
 /// Angles tried per stand-off circle by [`usv_end_points`].
 const END_POINT_ANGLES: usize = 36;
 
-/// The USV's stage end points on the stand-off circles, `(arrive, leave)` per hover point, chosen
-/// by dynamic programming over [`END_POINT_ANGLES`] angles per circle for the least energy of the
-/// chain start → arrive₀ → leave₀ → arrive₁ → ... → end: each flying leg at the duration
-/// [`initial_point`] gives it (the team's cruise speed, the USV's speed limit), with the UAV's
-/// propulsion over that time and the USV's energy against the current sampled along the leg;
-/// each hover at its required time, or longer if the USV needs it to sail from its arrival to
-/// its departure point, with the hovering UAV's power and the USV's energy. `None` when no
-/// hover has a stand-off band (the USV may wait under the UAV) or some circle has no point
-/// outside the obstacles.
+/// The USV's stage end points on the stand-off circles, `(arrive, leave)` per hover point (the
+/// same point: the USV waits through the hover), chosen by dynamic programming over
+/// [`END_POINT_ANGLES`] angles per circle for the least energy of the chain start → wait₀ →
+/// wait₁ → ... → end: each flying leg at the duration [`initial_point`] gives it (the team's
+/// cruise speed, the USV's speed limit), with the UAV's propulsion over that time and the USV's
+/// energy against the current sampled along the leg; each hover at its required time, with the
+/// hovering UAV's power and the USV holding against the current. `None` when no hover has a
+/// stand-off band (the USV may wait under the UAV) or some circle has no point outside the
+/// obstacles.
 ///
 /// Why: the stand-off band `‖b − q‖ ≥ lo` is linearized at the previous iterate, which lets a
 /// USV end point turn only by `acos(lo / hi)` around its hover point per SCA iteration. From
@@ -447,9 +447,13 @@ fn usv_end_points(
         let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.fly(e, a, b));
         parents.push(parent);
         prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
-        let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.hold(e, a, b));
-        parents.push(parent);
-        prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
+        // The USV waits at one point through the hover (sailing during it would keep the UAV
+        // hovering at 170 W; a chain that allowed it chose to wait on every layout measured).
+        parents.push((0..END_POINT_ANGLES).collect());
+        prev = prev
+            .into_iter()
+            .map(|(c0, b)| (b.map_or(f64::INFINITY, |b| c0 + chain.hold(e, &b, &b)), b))
+            .collect();
     }
     let last = |a: &Vector2<f64>, b: &Vector2<f64>| chain.fly(e_count, a, b);
     let (cost, parent) = layer(&prev, &[Some(input.end)], &last);
