@@ -166,6 +166,12 @@ impl Prepared {
         self
     }
 
+    /// The same candidate with the hover points free again (undoes [`Prepared::held`]).
+    pub fn unheld(mut self) -> Self {
+        self.hold = false;
+        self
+    }
+
     /// The same candidate with each hover point kept within `radius` (m) of its start.
     pub fn within(mut self, radius: f64) -> Self {
         self.radius = Some(radius);

@@ -27,12 +27,24 @@
 //! adds, plans them in that order, skips or abandons each once it costs more than a cheaper
 //! complete plan, and keeps the cheapest.
 
+use super::cluster::Clustering;
 use super::cluster::cluster;
 use super::plan::{HoverOptions, HoverPlan, Prepared, finish, prepare};
 use super::refine::RefineError;
 use models::{CurrentField, Scenario};
 use rayon::prelude::*;
 use std::time::Instant;
+
+/// How a candidate's hover points may move in P3.
+#[derive(Debug, Clone, Copy)]
+enum Shape {
+    /// Freely.
+    Free,
+    /// Not at all.
+    Held,
+    /// Within [`NEAR_ABOVE`] of their starts.
+    Within,
+}
 
 /// What makes two candidates the same: hover target sets in order, USV under the UAV, held,
 /// radius.
@@ -74,38 +86,56 @@ pub fn candidates(
     };
     let (bi, uav) = (with_weight(1.0), with_weight(0.0));
     let singles = crate::baseline::sequential_access::one_per_target(scenario);
-    // Ordered once: held above the targets here, and refined near them below.
-    let singles_bi = prepare(scenario, current, &bi, singles.clone(), false, t0);
     let held_singles_label = format!("E_in = K = {k}, above every target (held)");
-    let mut list: Vec<(String, Prepared, HoverOptions)> = vec![
+    let e_paper = paper.clusters.len();
+    // What each candidate is: its label, its order's options, the clustering, whether to try
+    // separated starts, and held / within a radius. Ordered (Held-Karp over the K singles is
+    // the costly part) in parallel.
+    type Recipe<'a> = (String, HoverOptions, &'a Clustering, bool, Shape);
+    let recipes: Vec<Recipe<'_>> = vec![
         (
-            format!("Algorithm 1 (E = {}), Bi-TSPN order", paper.clusters.len()),
-            prepare(scenario, current, &bi, paper.clone(), true, t0),
+            format!("Algorithm 1 (E = {e_paper}), Bi-TSPN order"),
             bi,
+            &paper,
+            true,
+            Shape::Free,
         ),
         (
-            format!(
-                "Algorithm 1 (E = {}), UAV-energy order",
-                paper.clusters.len()
-            ),
-            prepare(scenario, current, &uav, paper.clone(), true, t0),
+            format!("Algorithm 1 (E = {e_paper}), UAV-energy order"),
             uav,
+            &paper,
+            true,
+            Shape::Free,
         ),
-        (held_singles_label.clone(), singles_bi.clone().held(), bi),
+        (held_singles_label.clone(), bi, &singles, false, Shape::Held),
         (
             format!("E_in = K = {k}, UAV-energy order, within {NEAR_ABOVE} m of every target"),
-            prepare(scenario, current, &uav, singles.clone(), false, t0).within(NEAR_ABOVE),
             uav,
+            &singles,
+            false,
+            Shape::Within,
         ),
         (
-            format!(
-                "Algorithm 1 (E = {}), Bi-TSPN order, at the centroids (held)",
-                paper.clusters.len()
-            ),
-            prepare(scenario, current, &bi, paper.clone(), false, t0).held(),
+            format!("Algorithm 1 (E = {e_paper}), Bi-TSPN order, at the centroids (held)"),
             bi,
+            &paper,
+            false,
+            Shape::Held,
         ),
     ];
+    let mut list: Vec<(String, Prepared, HoverOptions)> = recipes
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|(label, o, clustering, separate, shape)| {
+            let pr = prepare(scenario, current, &o, clustering.clone(), separate, t0);
+            let pr = match shape {
+                Shape::Free => pr,
+                Shape::Held => pr.held(),
+                Shape::Within => pr.within(NEAR_ABOVE),
+            };
+            (label, pr, o)
+        })
+        .collect();
     let mut seen: Vec<CandidateKey> = Vec::new();
     list.retain(|(_, pr, _)| {
         let key = (
@@ -118,30 +148,36 @@ pub fn candidates(
         seen.push(key);
         fresh
     });
+    // The held singles first (their run is followed by the near-above one), then the rest.
+    list.sort_by_key(|(label, _, _)| *label != held_singles_label);
     let t1 = Instant::now();
+    let near_label = format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target");
     let finished: Vec<Result<Candidate, RefineError>> = list
         .into_par_iter()
-        .map(|(label, pr, o)| {
+        .with_max_len(1)
+        .flat_map_iter(|(label, pr, o)| {
             let held = pr.is_held();
-            finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held })
+            let chained = label == held_singles_label && k > 1;
+            // Near above every target: P3 from the held plan's solution, so never worse than
+            // it; refined as soon as that is done.
+            let near = chained.then(|| pr.clone().unheld().within(NEAR_ABOVE));
+            let first =
+                finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held });
+            let second = match (&first, near) {
+                (Ok(c), Some(pr)) => Some(
+                    finish(scenario, current, &o, pr.warm(c.hover.refined.clone())).map(|hover| {
+                        Candidate {
+                            label: near_label.clone(),
+                            hover,
+                            held: false,
+                        }
+                    }),
+                ),
+                _ => None,
+            };
+            std::iter::once(first).chain(second)
         })
         .collect();
-    // Near above every target: P3 from the held plan's solution, so never worse than it.
-    let held_singles = finished.iter().find_map(|r| {
-        r.as_ref()
-            .ok()
-            .filter(|c| c.label == held_singles_label && k > 1)
-            .map(|c| c.hover.refined.clone())
-    });
-    let mut finished = finished;
-    if let Some(x) = held_singles {
-        let pr = singles_bi.within(NEAR_ABOVE).warm(x);
-        finished.push(finish(scenario, current, &bi, pr).map(|hover| Candidate {
-            label: format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target"),
-            hover,
-            held: false,
-        }));
-    }
     let t2 = Instant::now();
     let mut out = Vec::new();
     let mut first_error = None;
