@@ -152,6 +152,62 @@ impl FlyingStage<'_> {
         FlyingTrajectory { uav, usv }
     }
 
+    /// [`FlyingStage::initial`], or, when the UAV's straight leg is slower than its
+    /// least-power speed `v_mp` (hovering costs more than cruising), the same with one to three
+    /// loops added to the UAV's path so that it flies at about `v_mp`: the optimum loiters
+    /// (measured: a 39 m leg of 36 slots is flown at 10 m/s), and from a straight line the SCA
+    /// finds that only a few degrees of turn per iteration (10 iterations on a 28-slot leg, 3
+    /// from this start). The loops bulge toward the USV's path and close on themselves, so the
+    /// stage ends are kept; of the loop counts, both turning senses and the straight line, the
+    /// start of least merit is used.
+    pub fn loitering_initial(&self) -> FlyingTrajectory {
+        let straight = self.initial();
+        if self.fixed_uav || self.slots < 4 {
+            return straight;
+        }
+        let p = self.params;
+        let t = self.slots as f64 * p.slot;
+        let d = (self.uav_to - self.uav_from).norm();
+        let v_mp = (1..=400)
+            .map(|i| p.v_uav_max * i as f64 / 400.0)
+            .min_by(|a, b| uav_propulsion_power(p, *a).total_cmp(&uav_propulsion_power(p, *b)))
+            .unwrap_or(p.v_uav_max);
+        let extra = (v_mp * t).powi(2) - d * d;
+        if extra <= 0.0 {
+            return straight;
+        }
+        let mid = |x: &[Vector2<f64>]| x[x.len() / 2];
+        let toward = mid(&straight.usv) - mid(&straight.uav);
+        let dir = if toward.norm() > 1e-6 {
+            toward / toward.norm()
+        } else {
+            let l = self.uav_to - self.uav_from;
+            if l.norm() > 1e-9 {
+                Vector2::new(-l.y, l.x) / l.norm()
+            } else {
+                Vector2::new(1.0, 0.0)
+            }
+        };
+        let perp = Vector2::new(-dir.y, dir.x);
+        let mut best = (self.merit(&straight), straight.clone());
+        // One to three loops (smaller ones stay closer to the USV), either way round.
+        for loops in 1..=3 {
+            let radius = extra.sqrt() / (std::f64::consts::TAU * loops as f64);
+            for sense in [1.0, -1.0] {
+                let mut x = straight.clone();
+                for i in 1..self.slots {
+                    let a = std::f64::consts::TAU * (loops * i) as f64 / self.slots as f64;
+                    x.uav[i] += (dir * (1.0 - a.cos()) + perp * (sense * a.sin())) * radius;
+                }
+                let m = self.merit(&x);
+                if m < best.0 {
+                    best = (m, x);
+                }
+            }
+        }
+        best.1
+    }
+
     fn subproblem(&self, x: &FlyingTrajectory) -> Result<FlyingTrajectory, SolveError> {
         let p = self.params;
         let n_slots = self.slots;
@@ -264,12 +320,12 @@ impl FlyingStage<'_> {
         Ok(out)
     }
 
-    /// Solves P4 from `initial` (or [`FlyingStage::initial`]).
+    /// Solves P4 from `initial` (or [`FlyingStage::loitering_initial`]).
     pub fn solve(
         &self,
         initial: Option<FlyingTrajectory>,
     ) -> Result<FlyingSolution, (usize, SolveError)> {
-        let x0 = initial.unwrap_or_else(|| self.initial());
+        let x0 = initial.unwrap_or_else(|| self.loitering_initial());
         let (x, report) = crate::sca::run(
             x0,
             self.params.epsilon,
@@ -350,6 +406,36 @@ mod tests {
         }
         // The straight line crossed the obstacle: the merit's penalty was paid off.
         assert!(st.merit(x) < 1e5);
+    }
+
+    #[test]
+    fn a_short_slow_leg_starts_and_ends_loitering_at_cruise_speed() {
+        // 40 m in 36 slots: hovering costs more than cruising, so the UAV loiters.
+        let p = Params::default();
+        let cur = Current::None;
+        let mut st = stage(&p, &cur, &[], 36);
+        st.uav_to = Vector2::new(40.0, 0.0);
+        st.usv_to = Vector2::new(38.0, 5.0);
+        let straight = st.initial();
+        let start = st.loitering_initial();
+        assert_eq!(start.uav[0], st.uav_from);
+        assert!((start.uav[36] - st.uav_to).norm() < 1e-9);
+        assert_eq!(start.usv, straight.usv);
+        assert!(
+            st.merit(&start) < st.merit(&straight),
+            "a loop beats the straight start"
+        );
+        let sol = st.solve(None).unwrap();
+        let x = &sol.trajectory;
+        let mean_speed = (1..=36)
+            .map(|n| (x.uav[n] - x.uav[n - 1]).norm())
+            .sum::<f64>()
+            / 36.0;
+        assert!(mean_speed > 5.0, "mean speed {mean_speed}");
+        assert!(st.merit(x) < st.merit(&straight));
+        for n in 1..=36 {
+            assert!(sol.comm_power[n - 1] <= p.p_max + 1e-9);
+        }
     }
 
     #[test]
