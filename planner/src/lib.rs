@@ -9,6 +9,7 @@ pub mod hover;
 pub mod mission;
 pub mod mpc;
 pub mod plan;
+mod queue;
 pub mod sca;
 pub mod stage;
 pub mod verify;

@@ -723,7 +723,7 @@ pub fn plan_stages_capped(
         }
     }
     let mut early: Vec<Option<Result<Solved, PlanError>>> = if cap_j.is_none() {
-        // The longest first, one stage per task, so that two cores share them evenly.
+        // The longest first, each thread taking the next, so that the cores share them evenly.
         let mut jobs: Vec<usize> = (0..starts.len()).collect();
         jobs.sort_by_key(|&j| {
             let e = j / 2;
@@ -733,11 +733,8 @@ pub fn plan_stages_capped(
             };
             std::cmp::Reverse(slots)
         });
-        let solved: Vec<(usize, Result<Solved, PlanError>)> = jobs
-            .par_iter()
-            .with_max_len(1)
-            .map(|&j| (j, solve(j, starts[j], &|_| None)))
-            .collect();
+        let solved: Vec<(usize, Result<Solved, PlanError>)> =
+            crate::queue::in_priority_order(jobs, |j| (j, solve(j, starts[j], &|_| None)));
         let mut early: Vec<Option<Result<Solved, PlanError>>> =
             (0..starts.len()).map(|_| None).collect();
         for (j, r) in solved {

@@ -35,6 +35,9 @@ use models::{CurrentField, Scenario};
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// A refined candidate, or why P3 failed.
+type CandidateResult = Result<Candidate, RefineError>;
+
 /// How a candidate's hover points may move in P3.
 #[derive(Debug, Clone, Copy)]
 enum Shape {
@@ -152,31 +155,53 @@ pub fn candidates(
     list.sort_by_key(|(label, _, _)| *label != held_singles_label);
     let t1 = Instant::now();
     let near_label = format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target");
-    let finished: Vec<Result<Candidate, RefineError>> = list
-        .into_par_iter()
-        .with_max_len(1)
-        .flat_map_iter(|(label, pr, o)| {
-            let held = pr.is_held();
-            let chained = label == held_singles_label && k > 1;
-            // Near above every target: P3 from the held plan's solution, so never worse than
-            // it; refined as soon as that is done.
-            let near = chained.then(|| pr.clone().unheld().within(NEAR_ABOVE));
-            let first =
-                finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held });
-            let second = match (&first, near) {
-                (Ok(c), Some(pr)) => Some(
-                    finish(scenario, current, &o, pr.warm(c.hover.refined.clone())).map(|hover| {
-                        Candidate {
-                            label: near_label.clone(),
-                            hover,
-                            held: false,
-                        }
-                    }),
-                ),
-                _ => None,
-            };
-            std::iter::once(first).chain(second)
-        })
+    // The held singles and the near-above run that follows them first, then the others by
+    // decreasing size: each thread takes the next one not yet started.
+    let mut priority: Vec<usize> = (0..list.len()).collect();
+    priority.sort_by_key(|&i| {
+        let (label, pr, _) = &list[i];
+        (
+            *label != held_singles_label,
+            std::cmp::Reverse(pr.hover_points()),
+        )
+    });
+    let mut jobs: Vec<Option<(String, Prepared, HoverOptions)>> =
+        list.into_iter().map(Some).collect();
+    let ordered: Vec<(String, Prepared, HoverOptions)> = priority
+        .iter()
+        .map(|&i| jobs[i].take().expect("a permutation"))
+        .collect();
+    let done = crate::queue::in_priority_order(ordered, |(label, pr, o)| {
+        let held = pr.is_held();
+        let chained = label == held_singles_label && k > 1;
+        // Near above every target: P3 from the held plan's solution, so never worse than
+        // it; refined as soon as that is done.
+        let near = chained.then(|| pr.clone().unheld().within(NEAR_ABOVE));
+        let first = finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held });
+        let second = match (&first, near) {
+            (Ok(c), Some(pr)) => Some(
+                finish(scenario, current, &o, pr.warm(c.hover.refined.clone())).map(|hover| {
+                    Candidate {
+                        label: near_label.clone(),
+                        hover,
+                        held: false,
+                    }
+                }),
+            ),
+            _ => None,
+        };
+        (first, second)
+    });
+    // Back in the list's order.
+    let mut by_index: Vec<Option<(CandidateResult, Option<CandidateResult>)>> =
+        (0..done.len()).map(|_| None).collect();
+    for (&i, r) in priority.iter().zip(done) {
+        by_index[i] = Some(r);
+    }
+    let finished: Vec<CandidateResult> = by_index
+        .into_iter()
+        .flatten()
+        .flat_map(|(first, second)| std::iter::once(first).chain(second))
         .collect();
     let t2 = Instant::now();
     let mut out = Vec::new();
