@@ -594,8 +594,9 @@ fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
     Some(ok)
 }
 
-/// A stage's solution, with its wall-clock time (ms) and the first slot index it was solved at.
+/// A stage's solution, with its wall-clock time (ms).
 enum Solved {
+    /// P4's solution and the time.
     Flying(FlyingSolution, f64),
     /// P5's solution, the slots added, and the time.
     Hovering(crate::stage::hovering::HoverSolution, usize, f64),
