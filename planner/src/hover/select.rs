@@ -29,14 +29,16 @@
 
 use super::cluster::Clustering;
 use super::cluster::cluster;
-use super::plan::{HoverOptions, HoverPlan, Prepared, finish, prepare};
+use super::plan::{HoverOptions, HoverPlan, finish, prepare};
 use super::refine::RefineError;
 use models::{CurrentField, Scenario};
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// A refined candidate, or why P3 failed.
 type CandidateResult = Result<Candidate, RefineError>;
+
+/// A recipe's key, its candidate and the near-above one that follows the held singles.
+type RecipeResult = (CandidateKey, CandidateResult, Option<CandidateResult>);
 
 /// How a candidate's hover points may move in P3.
 #[derive(Debug, Clone, Copy)]
@@ -92,8 +94,7 @@ pub fn candidates(
     let held_singles_label = format!("E_in = K = {k}, above every target (held)");
     let e_paper = paper.clusters.len();
     // What each candidate is: its label, its order's options, the clustering, whether to try
-    // separated starts, and held / within a radius. Ordered (Held-Karp over the K singles is
-    // the costly part) in parallel.
+    // separated starts, and held / within a radius.
     type Recipe<'a> = (String, HoverOptions, &'a Clustering, bool, Shape);
     let recipes: Vec<Recipe<'_>> = vec![
         (
@@ -126,82 +127,75 @@ pub fn candidates(
             Shape::Held,
         ),
     ];
-    let mut list: Vec<(String, Prepared, HoverOptions)> = recipes
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|(label, o, clustering, separate, shape)| {
+    let t1 = Instant::now();
+    let near_label = format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target");
+    // Each recipe is ordered (Held-Karp over the K singles is the costly part) and refined by
+    // P3 in one task: the held singles and the near-above run that follows them first, then
+    // the others by decreasing size, each thread taking the next one not yet started.
+    let mut priority: Vec<usize> = (0..recipes.len()).collect();
+    priority.sort_by_key(|&i| {
+        let (label, _, clustering, _, _) = &recipes[i];
+        (
+            *label != held_singles_label,
+            std::cmp::Reverse(clustering.clusters.len()),
+        )
+    });
+    let mut jobs: Vec<Option<Recipe<'_>>> = recipes.into_iter().map(Some).collect();
+    let ordered: Vec<Recipe<'_>> = priority
+        .iter()
+        .map(|&i| jobs[i].take().expect("a permutation"))
+        .collect();
+    let done =
+        crate::queue::in_priority_order(ordered, |(label, o, clustering, separate, shape)| {
             let pr = prepare(scenario, current, &o, clustering.clone(), separate, t0);
             let pr = match shape {
                 Shape::Free => pr,
                 Shape::Held => pr.held(),
                 Shape::Within => pr.within(NEAR_ABOVE),
             };
-            (label, pr, o)
-        })
-        .collect();
-    let mut seen: Vec<CandidateKey> = Vec::new();
-    list.retain(|(_, pr, _)| {
-        let key = (
-            pr.visiting_targets(),
-            pr.separation_used() > 0,
-            pr.is_held(),
-            pr.radius().map(f64::to_bits),
-        );
-        let fresh = !seen.contains(&key);
-        seen.push(key);
-        fresh
-    });
-    // The held singles first (their run is followed by the near-above one), then the rest.
-    list.sort_by_key(|(label, _, _)| *label != held_singles_label);
-    let t1 = Instant::now();
-    let near_label = format!("E_in = K = {k}, within {NEAR_ABOVE} m of every target");
-    // The held singles and the near-above run that follows them first, then the others by
-    // decreasing size: each thread takes the next one not yet started.
-    let mut priority: Vec<usize> = (0..list.len()).collect();
-    priority.sort_by_key(|&i| {
-        let (label, pr, _) = &list[i];
-        (
-            *label != held_singles_label,
-            std::cmp::Reverse(pr.hover_points()),
-        )
-    });
-    let mut jobs: Vec<Option<(String, Prepared, HoverOptions)>> =
-        list.into_iter().map(Some).collect();
-    let ordered: Vec<(String, Prepared, HoverOptions)> = priority
-        .iter()
-        .map(|&i| jobs[i].take().expect("a permutation"))
-        .collect();
-    let done = crate::queue::in_priority_order(ordered, |(label, pr, o)| {
-        let held = pr.is_held();
-        let chained = label == held_singles_label && k > 1;
-        // Near above every target: P3 from the held plan's solution, so never worse than
-        // it; refined as soon as that is done.
-        let near = chained.then(|| pr.clone().unheld().within(NEAR_ABOVE));
-        let first = finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held });
-        let second = match (&first, near) {
-            (Ok(c), Some(pr)) => Some(
-                finish(scenario, current, &o, pr.warm(c.hover.refined.clone())).map(|hover| {
-                    Candidate {
-                        label: near_label.clone(),
-                        hover,
-                        held: false,
-                    }
-                }),
-            ),
-            _ => None,
-        };
-        (first, second)
-    });
-    // Back in the list's order.
-    let mut by_index: Vec<Option<(CandidateResult, Option<CandidateResult>)>> =
-        (0..done.len()).map(|_| None).collect();
+            let key: CandidateKey = (
+                pr.visiting_targets(),
+                pr.separation_used() > 0,
+                pr.is_held(),
+                pr.radius().map(f64::to_bits),
+            );
+            let held = pr.is_held();
+            let chained = label == held_singles_label && k > 1;
+            // Near above every target: P3 from the held plan's solution, so never worse than
+            // it; refined as soon as that is done.
+            let near = chained.then(|| pr.clone().unheld().within(NEAR_ABOVE));
+            let first =
+                finish(scenario, current, &o, pr).map(|hover| Candidate { label, hover, held });
+            let second = match (&first, near) {
+                (Ok(c), Some(pr)) => Some(
+                    finish(scenario, current, &o, pr.warm(c.hover.refined.clone())).map(|hover| {
+                        Candidate {
+                            label: near_label.clone(),
+                            hover,
+                            held: false,
+                        }
+                    }),
+                ),
+                _ => None,
+            };
+            (key, first, second)
+        });
+    // Back in the recipes' order; a recipe that came out the same as an earlier one (same
+    // clusters, order and USV placement) is dropped.
+    let mut by_index: Vec<Option<RecipeResult>> = (0..done.len()).map(|_| None).collect();
     for (&i, r) in priority.iter().zip(done) {
         by_index[i] = Some(r);
     }
+    let mut seen: Vec<CandidateKey> = Vec::new();
     let finished: Vec<CandidateResult> = by_index
         .into_iter()
         .flatten()
-        .flat_map(|(first, second)| std::iter::once(first).chain(second))
+        .filter(|(key, _, _)| {
+            let fresh = !seen.contains(key);
+            seen.push(key.clone());
+            fresh
+        })
+        .flat_map(|(_, first, second)| std::iter::once(first).chain(second))
         .collect();
     let t2 = Instant::now();
     let mut out = Vec::new();
