@@ -233,27 +233,33 @@ pub fn held_karp(cost: &[Vec<f64>]) -> Vec<usize> {
     for j in 0..m {
         dp[(1 << j) * m + j] = cost[0][j + 1];
     }
+    // Pulled, not pushed: each entry reads one contiguous row of the previous mask (the table
+    // is megabytes, the scattered writes of the push form missed the cache). The predecessors
+    // are tried in increasing order and only a strictly smaller cost replaces the best, so the
+    // ties break as in the push form.
     for mask in 1..full {
         let mut ends = mask;
         while ends != 0 {
-            let j = ends.trailing_zeros() as usize;
+            let k = ends.trailing_zeros() as usize;
             ends &= ends - 1;
-            let here = dp[mask * m + j];
-            if !here.is_finite() {
+            let prev = mask ^ (1 << k);
+            if prev == 0 {
                 continue;
             }
-            let row = &c[j * m..(j + 1) * m];
-            let mut free = !mask & (full - 1);
-            while free != 0 {
-                let k = free.trailing_zeros() as usize;
-                free &= free - 1;
-                let slot = (mask | (1 << k)) * m + k;
-                let cand = here + row[k];
-                if cand < dp[slot] {
-                    dp[slot] = cand;
-                    parent[slot] = j as u8;
+            let row = &dp[prev * m..(prev + 1) * m];
+            let (mut best, mut from) = (f64::INFINITY, u8::MAX);
+            let mut before = prev;
+            while before != 0 {
+                let j = before.trailing_zeros() as usize;
+                before &= before - 1;
+                let cand = row[j] + c[j * m + k];
+                if cand < best {
+                    best = cand;
+                    from = j as u8;
                 }
             }
+            dp[mask * m + k] = best;
+            parent[mask * m + k] = from;
         }
     }
     let last = full - 1;
