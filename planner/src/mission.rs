@@ -725,8 +725,8 @@ pub fn plan_stages_capped(
     }
     let mut early: Vec<Option<Result<Solved, PlanError>>> = if cap_j.is_none() {
         // The longest first, each thread taking the next, so that the cores share them evenly.
-        let mut jobs: Vec<usize> = (0..starts.len()).collect();
-        jobs.sort_by_key(|&j| {
+        let mut longest_first: Vec<usize> = (0..starts.len()).collect();
+        longest_first.sort_by_key(|&j| {
             let e = j / 2;
             let slots = match j % 2 {
                 0 => hover.flying_slots[e],
@@ -734,14 +734,10 @@ pub fn plan_stages_capped(
             };
             std::cmp::Reverse(slots)
         });
-        let solved: Vec<(usize, Result<Solved, PlanError>)> =
-            crate::queue::in_priority_order(jobs, |j| (j, solve(j, starts[j], &|_| None)));
-        let mut early: Vec<Option<Result<Solved, PlanError>>> =
-            (0..starts.len()).map(|_| None).collect();
-        for (j, r) in solved {
-            early[j] = Some(r);
-        }
-        early
+        let all: Vec<usize> = (0..starts.len()).collect();
+        crate::queue::in_priority_order(all, &longest_first, |j| {
+            Some(solve(j, starts[j], &|_| None))
+        })
     } else {
         (0..starts.len()).map(|_| None).collect()
     };

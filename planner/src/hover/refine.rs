@@ -369,9 +369,7 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
         let to_b = if e < e_count { arrive[e] } else { input.end };
         let dq = (to_q - from_q).norm();
         let db = (to_b - from_b).norm();
-        let t = (dq.max(db) / cruise)
-            .max(db / (0.9 * p.v_usv_max))
-            .max(p.slot);
+        let t = start_leg_time(p, cruise, dq, db);
         flying_time.push(t);
         path_length.push(dq);
     }
@@ -386,6 +384,15 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
         hover_time,
         path_length,
     })
+}
+
+/// A flying leg's duration (s) in the SCA's start: the longer of the UAV's distance `dq` and the
+/// USV's `db` at the team's cruise speed, long enough that the USV needs at most 0.9 of its top
+/// speed, and at least one slot.
+fn start_leg_time(p: &Params, cruise: f64, dq: f64, db: f64) -> f64 {
+    (dq.max(db) / cruise)
+        .max(db / (0.9 * p.v_usv_max))
+        .max(p.slot)
 }
 
 /// Angles tried per stand-off circle by [`usv_end_points`].
@@ -442,16 +449,15 @@ fn usv_end_points(
         (cost, parent)
     };
     let mut prev: Vec<(f64, Option<Vector2<f64>>)> = vec![(0.0, Some(input.start))];
-    let mut parents: Vec<Vec<usize>> = Vec::with_capacity(2 * e_count);
+    let mut parents: Vec<Vec<usize>> = Vec::with_capacity(e_count);
     for e in 0..e_count {
         let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.fly(e, a, b));
         parents.push(parent);
-        prev = cost.into_iter().zip(circles[e].iter().copied()).collect();
         // The USV waits at one point through the hover (sailing during it would keep the UAV
         // hovering at 170 W; a chain that allowed it chose to wait on every layout measured).
-        parents.push((0..END_POINT_ANGLES).collect());
-        prev = prev
+        prev = cost
             .into_iter()
+            .zip(circles[e].iter().copied())
             .map(|(c0, b)| (b.map_or(f64::INFINITY, |b| c0 + chain.hold(e, &b, &b)), b))
             .collect();
     }
@@ -463,10 +469,9 @@ fn usv_end_points(
     let mut k = parent[0];
     let mut out = vec![(Vector2::zeros(), Vector2::zeros()); e_count];
     for e in (0..e_count).rev() {
-        out[e].1 = circles[e][k]?;
-        k = parents[2 * e + 1][k];
-        out[e].0 = circles[e][k]?;
-        k = parents[2 * e][k];
+        let wait = circles[e][k]?;
+        out[e] = (wait, wait);
+        k = parents[e][k];
     }
     Some(out)
 }
@@ -513,10 +518,7 @@ impl<'a, 'b> EndPointChain<'a, 'b> {
         };
         let q_to = self.hover.get(e).copied().unwrap_or(input.end);
         let dq = (q_to - q_from).norm();
-        let db = (to - from).norm();
-        let t = (dq.max(db) / self.cruise)
-            .max(db / (0.9 * p.v_usv_max))
-            .max(p.slot);
+        let t = start_leg_time(p, self.cruise, dq, (to - from).norm());
         t * (uav_propulsion_power(p, dq / t) + p.p_comm) + input.usv_leg_energy(from, to, t)
     }
 

@@ -140,13 +140,10 @@ pub fn candidates(
             std::cmp::Reverse(clustering.clusters.len()),
         )
     });
-    let mut jobs: Vec<Option<Recipe<'_>>> = recipes.into_iter().map(Some).collect();
-    let ordered: Vec<Recipe<'_>> = priority
-        .iter()
-        .map(|&i| jobs[i].take().expect("a permutation"))
-        .collect();
-    let done =
-        crate::queue::in_priority_order(ordered, |(label, o, clustering, separate, shape)| {
+    let done: Vec<RecipeResult> = crate::queue::in_priority_order(
+        recipes,
+        &priority,
+        |(label, o, clustering, separate, shape)| {
             let pr = prepare(scenario, current, &o, clustering.clone(), separate, t0);
             let pr = match shape {
                 Shape::Free => pr,
@@ -179,17 +176,13 @@ pub fn candidates(
                 _ => None,
             };
             (key, first, second)
-        });
-    // Back in the recipes' order; a recipe that came out the same as an earlier one (same
-    // clusters, order and USV placement) is dropped.
-    let mut by_index: Vec<Option<RecipeResult>> = (0..done.len()).map(|_| None).collect();
-    for (&i, r) in priority.iter().zip(done) {
-        by_index[i] = Some(r);
-    }
+        },
+    );
+    // A recipe that came out the same as an earlier one (same clusters, order and USV
+    // placement) is dropped.
     let mut seen: Vec<CandidateKey> = Vec::new();
-    let finished: Vec<CandidateResult> = by_index
+    let finished: Vec<CandidateResult> = done
         .into_iter()
-        .flatten()
         .filter(|(key, _, _)| {
             let fresh = !seen.contains(key);
             seen.push(key.clone());
