@@ -145,6 +145,89 @@ pub fn solve_slot_robust(
     targets: &[ScheduledTarget],
     budget: Budget,
 ) -> Result<SlotBeams, SolveError> {
+    if also.is_empty() && targets.len() <= 1 {
+        return closed_form(params, uav, usv, targets.first(), budget);
+    }
+    solve_socp(params, uav, usv, also, targets, budget)
+}
+
+/// Least total power and its beams for the communication SINR and at most one target's
+/// sensing SINR, in closed form. For a fixed sensing beam `v` the best `w` is MRT towards `g`
+/// with `‖w‖² = c (|gᴴ v|² + 1)`, `c = γ_c / ‖g‖²`; what is left is
+/// `min vᴴ Q v s.t. |aᴴ v|² ≥ γ_s` with `Q = I + c g gᴴ`, whose optimum (Cauchy-Schwarz) is
+/// `v ∝ Q⁻¹ a` with value `γ_s / (aᴴ Q⁻¹ a)`; Sherman-Morrison gives
+/// `Q⁻¹ a = a − c (gᴴ a) g / (1 + c ‖g‖²)`. The total is `γ_s / (aᴴ Q⁻¹ a) + c`.
+///
+/// The soft budget's objective `P + penalty · max(0, P − p_max)` increases with the power `P`
+/// and its constraints on the beams are the SINRs alone, so the same beams are optimal for it;
+/// under the hard budget a least power above `p_max` is infeasibility. The USV gradient is the
+/// central difference of the closed-form value.
+fn closed_form(
+    params: &Params,
+    uav: &Vector3<f64>,
+    usv: &Vector2<f64>,
+    target: Option<&ScheduledTarget>,
+    budget: Budget,
+) -> Result<SlotBeams, SolveError> {
+    let gamma_c = params.comm_snr_threshold();
+    let a = target.map(|t| (target_channel(params, uav, &t.position), t.sinr.max(1e-9)));
+    // Beams and total power with the USV at `b`.
+    let beams = |b: &Vector2<f64>| -> (CVector, Option<CVector>, f64) {
+        let g = usv_channel(params, uav, b);
+        let gg = models::array::power(&g);
+        let c = gamma_c / gg;
+        let (v, leak) = match &a {
+            None => (None, 0.0),
+            Some((a, gamma_s)) => {
+                let u = a - &g * (models::array::inner(&g, a) * (c / (1.0 + c * gg)));
+                let s = models::array::inner(a, &u).re;
+                let v = u * Complex64::from(gamma_s.sqrt() / s);
+                let leak = models::array::inner(&g, &v).norm_sqr();
+                (Some(v), leak)
+            }
+        };
+        let w = &g * Complex64::from((c * (leak + 1.0)).sqrt() / gg.sqrt());
+        let power = models::array::power(&w) + v.as_ref().map_or(0.0, models::array::power);
+        (w, v, power)
+    };
+    let value = |power: f64| match budget {
+        Budget::Hard => power,
+        Budget::Soft { penalty } => power + penalty * (power - params.p_max).max(0.0),
+    };
+    let (w, v, power) = beams(usv);
+    if matches!(budget, Budget::Hard) && power > params.p_max {
+        return Err(SolveError::Status {
+            status: clarabel::solver::SolverStatus::PrimalInfeasible,
+            iterations: 0,
+        });
+    }
+    let h = 1e-3;
+    let mut grad = Vector2::zeros();
+    for axis in 0..2 {
+        let (mut plus, mut minus) = (*usv, *usv);
+        plus[axis] += h;
+        minus[axis] -= h;
+        grad[axis] = (value(beams(&plus).2) - value(beams(&minus).2)) / (2.0 * h);
+    }
+    Ok(SlotBeams {
+        w,
+        v: target.iter().map(|t| t.index).zip(v).collect(),
+        power,
+        excess: (power - params.p_max).max(0.0),
+        value: value(power),
+        usv_gradient: grad,
+    })
+}
+
+/// P6 as the SOCP of the module documentation.
+fn solve_socp(
+    params: &Params,
+    uav: &Vector3<f64>,
+    usv: &Vector2<f64>,
+    also: &[Vector2<f64>],
+    targets: &[ScheduledTarget],
+    budget: Budget,
+) -> Result<SlotBeams, SolveError> {
     let m = params.antennas;
     let gamma_c = params.comm_snr_threshold();
     let mut p = Problem::new();
@@ -263,6 +346,74 @@ mod tests {
 
     fn spec_params() -> Params {
         Params::default() // beta 14.8 dBm, as in SPEC.md section 7's measurements
+    }
+
+    #[test]
+    fn the_closed_form_matches_the_socp() {
+        let p = spec_params();
+        let q = Vector2::new(150.0, 150.0);
+        let uav = at_altitude(&p, &q);
+        let cases = [
+            (
+                Vector2::new(-10.0, 0.0),
+                Some((Vector2::new(60.0, 0.0), 2.0)),
+            ),
+            (
+                Vector2::new(30.0, -40.0),
+                Some((Vector2::new(-20.0, 70.0), 5.0)),
+            ),
+            (Vector2::new(50.0, 0.0), Some((Vector2::new(0.0, 0.0), 2.0))),
+            // Next to the target: hundreds of watts (SPEC.md section 7).
+            (
+                Vector2::new(-10.0, 0.0),
+                Some((Vector2::new(0.0, 0.0), 2.0)),
+            ),
+            (Vector2::new(80.0, 60.0), None),
+        ];
+        for (usv_off, target) in cases {
+            let usv = q + usv_off;
+            let targets: Vec<ScheduledTarget> = target
+                .iter()
+                .map(|&(off, sinr)| ScheduledTarget {
+                    index: 7,
+                    position: q + off,
+                    sinr,
+                })
+                .collect();
+            for budget in [Budget::Hard, Budget::Soft { penalty: 1e3 }] {
+                let closed = closed_form(&p, &uav, &usv, targets.first(), budget);
+                let socp = solve_socp(&p, &uav, &usv, &[], &targets, budget);
+                let (closed, socp) = match (closed, socp) {
+                    (Ok(a), Ok(b)) => (a, b),
+                    (Err(_), Err(_)) => continue,
+                    (a, b) => panic!("{usv_off:?} {budget:?}: closed {a:?}, SOCP {b:?}"),
+                };
+                let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs().max(1.0);
+                assert!(
+                    close(closed.power, socp.power, 1e-5),
+                    "{closed:?} vs {socp:?}"
+                );
+                assert!(
+                    close(closed.value, socp.value, 1e-5),
+                    "{closed:?} vs {socp:?}"
+                );
+                assert!(close(closed.excess, socp.excess, 1e-5));
+                for axis in 0..2 {
+                    let (a, b) = (closed.usv_gradient[axis], socp.usv_gradient[axis]);
+                    assert!((a - b).abs() <= 1e-3 * b.abs() + 1e-4, "{a} vs {b}");
+                }
+                assert_eq!(closed.v.len(), targets.len());
+                // The beams meet the SINRs with the models.
+                let h = comm_channel(&p, &uav, &usv, Complex64::new(1.0, 0.0));
+                let vs: Vec<&CVector> = closed.v.iter().map(|(_, b)| b).collect();
+                let r = models::signal::rate(hovering_comm_sinr(&p, &h, &closed.w, &vs));
+                assert!(r >= p.gamma_c - 1e-9, "rate {r}");
+                for (t, b) in targets.iter().zip(&vs) {
+                    let sinr = sensing_sinr_mrc(&p, &uav, &t.position, b, &[]);
+                    assert!((sinr / t.sinr - 1.0).abs() < 1e-9, "{sinr}");
+                }
+            }
+        }
     }
 
     #[test]
