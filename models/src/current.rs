@@ -16,6 +16,27 @@ pub trait CurrentField: Send + Sync {
     fn max_speed(&self) -> f64 {
         f64::INFINITY
     }
+
+    /// Mean velocity and mean squared speed over the `n ≥ 1` points
+    /// `from + (to − from) k / n`, `k = 0..n` (the start points of `n` equal segments), at
+    /// time `t`: the sampled integrals of eq. (cost).
+    fn segment_means(
+        &self,
+        from: &Vector2<f64>,
+        to: &Vector2<f64>,
+        n: usize,
+        t: f64,
+    ) -> (Vector2<f64>, f64) {
+        let n = n.max(1);
+        let mut mean = Vector2::zeros();
+        let mut m2 = 0.0;
+        for k in 0..n {
+            let w = self.velocity_at(&(from + (to - from) * (k as f64 / n as f64)), t);
+            mean += w;
+            m2 += w.norm_squared();
+        }
+        (mean / n as f64, m2 / n as f64)
+    }
 }
 
 /// The current models a scenario can name.
@@ -61,6 +82,37 @@ impl CurrentField for Current {
                 )
             }
         }
+    }
+
+    /// The wave field's phases advance by a fixed angle per sample, so the samples' sines and
+    /// cosines follow by rotation (angle addition) from the first: three `sin_cos` per leg
+    /// instead of two per sample, the same values to rounding.
+    fn segment_means(
+        &self,
+        from: &Vector2<f64>,
+        to: &Vector2<f64>,
+        n: usize,
+        _t: f64,
+    ) -> (Vector2<f64>, f64) {
+        let Current::Wave { vw_max } = *self else {
+            return (Vector2::zeros(), 0.0);
+        };
+        let n = n.max(1);
+        let step = (to - from) / n as f64;
+        let (mut sx, mut cx) = (0.06 * from.x).sin_cos();
+        let (mut sy, mut cy) = (0.03 * from.y).sin_cos();
+        let (dsx, dcx) = (0.06 * step.x).sin_cos();
+        let (dsy, dcy) = (0.03 * step.y).sin_cos();
+        let mut mean = Vector2::zeros();
+        let mut m2 = 0.0;
+        for _ in 0..n {
+            let w = Vector2::new(vw_max * (0.8 - 0.03 * sx * cy), -vw_max * cx * cy);
+            mean += w;
+            m2 += w.norm_squared();
+            (sx, cx) = (sx * dcx + cx * dsx, cx * dcx - sx * dsx);
+            (sy, cy) = (sy * dcy + cy * dsy, cy * dcy - sy * dsy);
+        }
+        (mean / n as f64, m2 / n as f64)
     }
 
     fn max_speed(&self) -> f64 {
@@ -204,5 +256,38 @@ mod tests {
             Current::None.velocity_at(&Vector2::new(3.0, 4.0), 9.0),
             Vector2::zeros()
         );
+    }
+
+    /// The trait's sampling loop, for comparison with the wave field's rotation.
+    struct Sampled(Current);
+
+    impl CurrentField for Sampled {
+        fn velocity_at(&self, b: &Vector2<f64>, t: f64) -> Vector2<f64> {
+            self.0.velocity_at(b, t)
+        }
+    }
+
+    #[test]
+    fn segment_means_by_rotation_equal_the_sampled_ones() {
+        for c in [
+            Current::Wave { vw_max: 1.0 },
+            Current::Wave { vw_max: -3.0 },
+            Current::None,
+        ] {
+            for (from, to, n) in [
+                (Vector2::new(0.0, 0.0), Vector2::new(100.0, 50.0), 10),
+                (Vector2::new(-40.0, 310.0), Vector2::new(260.0, -20.0), 45),
+                (Vector2::new(5.0, 5.0), Vector2::new(5.0, 5.0), 1),
+                (Vector2::new(12.0, -7.0), Vector2::new(-3.0, 90.0), 200),
+            ] {
+                let (mean, m2) = c.segment_means(&from, &to, n, 0.0);
+                let (want_mean, want_m2) = Sampled(c.clone()).segment_means(&from, &to, n, 0.0);
+                assert!(
+                    (mean - want_mean).norm() < 1e-12,
+                    "{mean:?} vs {want_mean:?}"
+                );
+                assert!((m2 - want_m2).abs() < 1e-12, "{m2} vs {want_m2}");
+            }
+        }
     }
 }

@@ -175,15 +175,7 @@ impl RefineInput<'_> {
     fn current_stats(&self, from: &Vector2<f64>, to: &Vector2<f64>) -> (Vector2<f64>, f64) {
         let d = (to - from).norm();
         let n = (d / self.order_options.water_resolution).ceil().max(1.0) as usize;
-        let mut mean = Vector2::zeros();
-        let mut m2 = 0.0;
-        for k in 0..n {
-            let b = from + (to - from) * (k as f64 / n as f64);
-            let w = self.current.velocity_at(&b, 0.0);
-            mean += w;
-            m2 += w.norm_squared();
-        }
-        (mean / n as f64, m2 / n as f64)
+        self.current.segment_means(from, to, n, 0.0)
     }
 
     /// USV energy of one leg with the current sampled along it:
