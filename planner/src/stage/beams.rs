@@ -219,6 +219,23 @@ fn closed_form(
     })
 }
 
+/// The least total power of a slot with one target, which [`closed_form`] shows is affine in
+/// the target's SINR requirement `γ_s`: `P(γ_s) = γ_s / (aᴴ Q⁻¹ a) + γ_c / ‖g‖²`. Returns the
+/// slope (W per unit of SINR) and the intercept (W, the communication beam alone).
+pub fn single_target_power(
+    params: &Params,
+    uav: &Vector3<f64>,
+    usv: &Vector2<f64>,
+    target: &Vector2<f64>,
+) -> (f64, f64) {
+    let g = usv_channel(params, uav, usv);
+    let a = target_channel(params, uav, target);
+    let gg = models::array::power(&g);
+    let c = params.comm_snr_threshold() / gg;
+    let s = models::array::power(&a) - c * models::array::inner(&g, &a).norm_sqr() / (1.0 + c * gg);
+    (1.0 / s, c)
+}
+
 /// P6 as the SOCP of the module documentation.
 fn solve_socp(
     params: &Params,

@@ -8,13 +8,16 @@
 //! conflict graph gives groups that may share a slot, and each group gets a share of the hover's
 //! slots (at least one), preferring the slots where the USV's steering vector is least correlated
 //! with the group's (sensing beams must keep away from the USV's elevation, SPEC.md section 7).
-//! Within its group's slots, a target's requirement goes to the cheapest slots first, by the
-//! zero-forcing estimate of the power a unit of SINR costs there, within each slot's budget
-//! (a greedy split; P6 then solves each slot exactly).
+//! Within its group's slots, a target's requirement goes to the cheapest slots first. A target
+//! alone in its group is alone in its slots, where P6's least power is affine in the SINR
+//! requirement ([`super::beams::single_target_power`]): its slots are filled up to `p_max` in
+//! the order of that exact price, the split of least radiated energy. Targets that share slots
+//! are split by the zero-forcing estimate of the power a unit of SINR costs, within a share of
+//! each slot's budget (a greedy split; P6 then solves each slot exactly).
 //!
 //! A hover with more conflict groups than slots cannot be scheduled: the caller lengthens it.
 
-use super::beams::ScheduledTarget;
+use super::beams::{ScheduledTarget, single_target_power};
 use models::Params;
 use models::array::{CVector, inner, steering};
 use models::channel::{at_altitude, on_water};
@@ -161,18 +164,37 @@ pub fn schedule(
     for &i in &by_need {
         let t = active[i];
         let mut mine: Vec<usize> = (0..slots).filter(|&n| owner[n] == color[i]).collect();
-        mine.sort_by(|&x, &y| unit_cost(i, x).total_cmp(&unit_cost(i, y)));
         let mut left = t.2;
         let mut share = vec![0.0; slots];
-        for &n in &mine {
-            if left <= 0.0 {
-                break;
-            }
-            let afford = (budget[n].max(0.0) / unit_cost(i, n)).min(left);
-            if afford > MIN_SHARE * t.2 {
+        if (0..k).filter(|&j| color[j] == color[i]).count() == 1 {
+            // Alone in its slots: each slot's least power is affine in the target's share
+            // (beams::single_target_power), so filling the cheapest slots up to p_max is the
+            // split of least radiated energy; exact, no margin needed.
+            let affine: Vec<(f64, f64)> = (0..slots)
+                .map(|n| single_target_power(params, &uav, &usv[n], &t.1))
+                .collect();
+            mine.sort_by(|&x, &y| affine[x].0.total_cmp(&affine[y].0));
+            for &n in &mine {
+                if left <= 0.0 {
+                    break;
+                }
+                let (slope, comm) = affine[n];
+                let afford = ((params.p_max * (1.0 - 1e-9) - comm).max(0.0) / slope).min(left);
                 share[n] += afford;
-                budget[n] -= afford * unit_cost(i, n);
                 left -= afford;
+            }
+        } else {
+            mine.sort_by(|&x, &y| unit_cost(i, x).total_cmp(&unit_cost(i, y)));
+            for &n in &mine {
+                if left <= 0.0 {
+                    break;
+                }
+                let afford = (budget[n].max(0.0) / unit_cost(i, n)).min(left);
+                if afford > MIN_SHARE * t.2 {
+                    share[n] += afford;
+                    budget[n] -= afford * unit_cost(i, n);
+                    left -= afford;
+                }
             }
         }
         if left > 0.0 {
@@ -240,6 +262,64 @@ mod tests {
                 (total - 15.85).abs() < 1e-9,
                 "target {i} gets its whole requirement"
             );
+        }
+    }
+
+    #[test]
+    fn a_lone_target_fills_its_cheapest_slots_up_to_the_budget() {
+        // One target over three slots whose USV positions make sensing cheap, middling and
+        // dear; the requirement needs more than the cheapest slot can give.
+        let p = Params::default();
+        let q = Vector2::new(150.0, 150.0);
+        let uav = at_altitude(&p, &q);
+        let target = q + Vector2::new(0.0, 40.0);
+        let usv = vec![
+            q + Vector2::new(-60.0, 0.0),
+            q + Vector2::new(30.0, 20.0),
+            q + Vector2::new(15.0, 0.0),
+        ];
+        // More than the cheapest slot can take within p_max, less than all three.
+        let capacity = |n: usize| {
+            let (slope, comm) = single_target_power(&p, &uav, &usv[n], &target);
+            (p.p_max - comm) / slope
+        };
+        let mut caps: Vec<f64> = (0..3).map(capacity).collect();
+        caps.sort_by(|a, b| b.total_cmp(a));
+        let need = caps[0] + 0.5 * caps[1];
+        let s = schedule(&p, &q, &usv, &[(0, target, need)]).unwrap();
+        assert!((requirement_given(&s, 0) - need).abs() < 1e-9);
+        let power = |n: usize, sinr: f64| {
+            let t = ScheduledTarget {
+                index: 0,
+                position: target,
+                sinr,
+            };
+            super::super::beams::solve_slot(
+                &p,
+                &uav,
+                &usv[n],
+                &[t],
+                super::super::beams::Budget::Hard,
+            )
+            .map(|b| b.power)
+        };
+        let share = |n: usize| s[n].first().map_or(0.0, |t| t.sinr);
+        let total: f64 = (0..3).map(|n| power(n, share(n)).unwrap()).sum();
+        // Within the budget in every slot, with the cheapest slot (by P6's exact price) full.
+        let slope = |n: usize| single_target_power(&p, &uav, &usv[n], &target).0;
+        let cheapest = (0..3)
+            .min_by(|&a, &b| slope(a).total_cmp(&slope(b)))
+            .unwrap();
+        assert!((power(cheapest, share(cheapest)).unwrap() - p.p_max).abs() < 1e-6);
+        // No other split that meets the budget radiates less.
+        for a in 0..=20 {
+            for b in 0..=(20 - a) {
+                let split = [a as f64, b as f64, (20 - a - b) as f64].map(|x| x / 20.0 * need);
+                let other: Result<Vec<f64>, _> = (0..3).map(|n| power(n, split[n])).collect();
+                if let Ok(other) = other {
+                    assert!(other.iter().sum::<f64>() >= total - 1e-6, "{split:?}");
+                }
+            }
         }
     }
 
