@@ -457,7 +457,7 @@ mod tests {
     #[test]
     fn the_feasibility_phase_recovers_a_bad_start() {
         // The USV starts right under the UAV next to a target below it (SPEC.md 7: hundreds of
-        // watts) and its starting paths stay within 40 m, too close for any split of the
+        // watts) and its starting paths stay within 50 m, too close for any split of the
         // requirement over 8 slots: the soft budget lets P7 move it away, and the alternation
         // never goes uphill.
         let p = params();
@@ -468,7 +468,7 @@ mod tests {
             obstacles: &[],
             uav: q,
             usv_from: Vector2::new(3.0, 0.0),
-            usv_to: Vector2::new(40.0, 0.0),
+            usv_to: Vector2::new(50.0, 0.0),
             slots: 8,
             targets: vec![(0, Vector2::new(0.0, 5.0), p.gamma_s_total())],
             start_time: 0.0,

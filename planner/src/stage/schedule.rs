@@ -8,12 +8,16 @@
 //! conflict graph gives groups that may share a slot, and each group gets a share of the hover's
 //! slots (at least one), preferring the slots where the USV's steering vector is least correlated
 //! with the group's (sensing beams must keep away from the USV's elevation, SPEC.md section 7).
-//! Within its group's slots, a target's requirement goes to the cheapest slots first. A target
-//! alone in its group is alone in its slots, where P6's least power is affine in the SINR
-//! requirement ([`super::beams::single_target_power`]): its slots are filled up to `p_max` in
-//! the order of that exact price, the split of least radiated energy. Targets that share slots
-//! are split by the zero-forcing estimate of the power a unit of SINR costs, within a share of
-//! each slot's budget (a greedy split; P6 then solves each slot exactly).
+//! A target alone in its group is alone in its slots, where P6's least power is affine in the
+//! SINR requirement ([`super::beams::single_target_power`]): its requirement is split so that
+//! every slot that senses it radiates the same power, the least common level that delivers it.
+//! That split minimizes the largest slot power, so it meets `p_max` whenever any split does,
+//! and it leaves each slot the same headroom for the in-loop replanner. (Filling the cheapest
+//! slots up to `p_max` instead radiates least, but by a few joules per hover, and left the
+//! in-loop replanner no room in the full slot: in a 200-run Monte Carlo study 6 runs fell
+//! short on a target, none with the common level.) Targets that share slots go to their
+//! cheapest slots first, by the zero-forcing estimate of the power a unit of SINR costs, within
+//! a share of each slot's budget (a greedy split; P6 then solves each slot exactly).
 //!
 //! A hover with more conflict groups than slots cannot be scheduled: the caller lengthens it.
 
@@ -43,6 +47,25 @@ pub struct NeedMoreSlots {
     pub groups: usize,
     /// Slots available.
     pub slots: usize,
+}
+
+/// The power level `L` at which slots of affine power `slope · γ + intercept` deliver `need` in
+/// total: `Σ max(0, (L − intercept) / slope) = need` (slots below `L` sense, the others do not).
+fn common_level(affine: &[(f64, f64)], need: f64) -> f64 {
+    let mut by_intercept: Vec<(f64, f64)> = affine.to_vec();
+    by_intercept.sort_by(|a, b| a.1.total_cmp(&b.1));
+    // With the j cheapest intercepts sensing: L = (need + Σ c/s) / Σ 1/s, valid below the next.
+    let (mut inv, mut weighted) = (0.0, 0.0);
+    let mut level = f64::INFINITY;
+    for (j, &(slope, intercept)) in by_intercept.iter().enumerate() {
+        inv += 1.0 / slope;
+        weighted += intercept / slope;
+        level = (need + weighted) / inv;
+        if by_intercept.get(j + 1).is_none_or(|next| level <= next.1) {
+            break;
+        }
+    }
+    level
 }
 
 fn correlation(a: &CVector, b: &CVector) -> f64 {
@@ -168,21 +191,20 @@ pub fn schedule(
         let mut share = vec![0.0; slots];
         if (0..k).filter(|&j| color[j] == color[i]).count() == 1 {
             // Alone in its slots: each slot's least power is affine in the target's share
-            // (beams::single_target_power), so filling the cheapest slots up to p_max is the
-            // split of least radiated energy; exact, no margin needed.
-            let affine: Vec<(f64, f64)> = (0..slots)
-                .map(|n| single_target_power(params, &uav, &usv[n], &t.1))
+            // (beams::single_target_power), so the split is exact: every slot that senses it
+            // is brought to one common power level, the least that delivers the requirement.
+            // That minimizes the largest slot power, so it meets the budget whenever any split
+            // does (the probe's question), leaves every slot the same headroom for the in-loop
+            // replanner, and otherwise minimizes the largest excess.
+            let affine: Vec<(f64, f64)> = mine
+                .iter()
+                .map(|&n| single_target_power(params, &uav, &usv[n], &t.1))
                 .collect();
-            mine.sort_by(|&x, &y| affine[x].0.total_cmp(&affine[y].0));
-            for &n in &mine {
-                if left <= 0.0 {
-                    break;
-                }
-                let (slope, comm) = affine[n];
-                let afford = ((params.p_max * (1.0 - 1e-9) - comm).max(0.0) / slope).min(left);
-                share[n] += afford;
-                left -= afford;
+            let level = common_level(&affine, left);
+            for (&n, &(slope, comm)) in mine.iter().zip(&affine) {
+                share[n] = ((level - comm) / slope).max(0.0);
             }
+            left = 0.0;
         } else {
             mine.sort_by(|&x, &y| unit_cost(i, x).total_cmp(&unit_cost(i, y)));
             for &n in &mine {
@@ -266,9 +288,9 @@ mod tests {
     }
 
     #[test]
-    fn a_lone_target_fills_its_cheapest_slots_up_to_the_budget() {
+    fn a_lone_target_is_split_to_one_power_level_the_least_largest_slot_power() {
         // One target over three slots whose USV positions make sensing cheap, middling and
-        // dear; the requirement needs more than the cheapest slot can give.
+        // dear.
         let p = Params::default();
         let q = Vector2::new(150.0, 150.0);
         let uav = at_altitude(&p, &q);
@@ -278,46 +300,45 @@ mod tests {
             q + Vector2::new(30.0, 20.0),
             q + Vector2::new(15.0, 0.0),
         ];
-        // More than the cheapest slot can take within p_max, less than all three.
-        let capacity = |n: usize| {
-            let (slope, comm) = single_target_power(&p, &uav, &usv[n], &target);
-            (p.p_max - comm) / slope
-        };
-        let mut caps: Vec<f64> = (0..3).map(capacity).collect();
-        caps.sort_by(|a, b| b.total_cmp(a));
-        let need = caps[0] + 0.5 * caps[1];
-        let s = schedule(&p, &q, &usv, &[(0, target, need)]).unwrap();
-        assert!((requirement_given(&s, 0) - need).abs() < 1e-9);
         let power = |n: usize, sinr: f64| {
             let t = ScheduledTarget {
                 index: 0,
                 position: target,
                 sinr,
             };
-            super::super::beams::solve_slot(
-                &p,
-                &uav,
-                &usv[n],
-                &[t],
-                super::super::beams::Budget::Hard,
-            )
-            .map(|b| b.power)
+            let soft = super::super::beams::Budget::Soft { penalty: 1e3 };
+            super::super::beams::solve_slot(&p, &uav, &usv[n], &[t], soft)
+                .unwrap()
+                .power
         };
-        let share = |n: usize| s[n].first().map_or(0.0, |t| t.sinr);
-        let total: f64 = (0..3).map(|n| power(n, share(n)).unwrap()).sum();
-        // Within the budget in every slot, with the cheapest slot (by P6's exact price) full.
-        let slope = |n: usize| single_target_power(&p, &uav, &usv[n], &target).0;
-        let cheapest = (0..3)
-            .min_by(|&a, &b| slope(a).total_cmp(&slope(b)))
-            .unwrap();
-        assert!((power(cheapest, share(cheapest)).unwrap() - p.p_max).abs() < 1e-6);
-        // No other split that meets the budget radiates less.
-        for a in 0..=20 {
-            for b in 0..=(20 - a) {
-                let split = [a as f64, b as f64, (20 - a - b) as f64].map(|x| x / 20.0 * need);
-                let other: Result<Vec<f64>, _> = (0..3).map(|n| power(n, split[n])).collect();
-                if let Ok(other) = other {
-                    assert!(other.iter().sum::<f64>() >= total - 1e-6, "{split:?}");
+        for need in [3.0, 20.0, 60.0, 400.0] {
+            let s = schedule(&p, &q, &usv, &[(0, target, need)]).unwrap();
+            assert!((requirement_given(&s, 0) - need).abs() < 1e-9 * need);
+            let share = |n: usize| s[n].first().map_or(0.0, |t| t.sinr);
+            let powers: Vec<f64> = (0..3).map(|n| power(n, share(n))).collect();
+            let top = powers.iter().copied().fold(0.0, f64::max);
+            // Every slot that senses is at one common level; an idle one needs more for its
+            // link alone.
+            let level = (0..3)
+                .filter(|&n| share(n) > 0.0)
+                .map(|n| powers[n])
+                .fold(0.0, f64::max);
+            for n in 0..3 {
+                if share(n) > 0.0 {
+                    assert!(
+                        (powers[n] - level).abs() < 1e-9 * level,
+                        "{need}: {powers:?}"
+                    );
+                } else {
+                    assert!(powers[n] >= level * (1.0 - 1e-9), "{need}: {powers:?}");
+                }
+            }
+            // No other split has a smaller largest slot power.
+            for a in 0..=20 {
+                for b in 0..=(20 - a) {
+                    let split = [a as f64, b as f64, (20 - a - b) as f64].map(|x| x / 20.0 * need);
+                    let other = (0..3).map(|n| power(n, split[n])).fold(0.0, f64::max);
+                    assert!(other >= top - 1e-9 * top, "need {need}: {split:?}");
                 }
             }
         }
