@@ -200,7 +200,9 @@ pub fn schedule(
                 .iter()
                 .map(|&n| single_target_power(params, &uav, &usv[n], &t.1))
                 .collect();
-            let level = common_level(&affine, left);
+            // (A relative 1e-9 more, so that rounding never leaves the requirement a hair
+            // short in the verifier's margins.)
+            let level = common_level(&affine, left * (1.0 + 1e-9));
             for (&n, &(slope, comm)) in mine.iter().zip(&affine) {
                 share[n] = ((level - comm) / slope).max(0.0);
             }
@@ -281,7 +283,7 @@ mod tests {
         for i in 0..4 {
             let total = requirement_given(&s, i);
             assert!(
-                (total - 15.85).abs() < 1e-9,
+                total >= 15.85 && total < 15.85 * (1.0 + 1e-8),
                 "target {i} gets its whole requirement"
             );
         }
@@ -313,7 +315,11 @@ mod tests {
         };
         for need in [3.0, 20.0, 60.0, 400.0] {
             let s = schedule(&p, &q, &usv, &[(0, target, need)]).unwrap();
-            assert!((requirement_given(&s, 0) - need).abs() < 1e-9 * need);
+            let given = requirement_given(&s, 0);
+            assert!(
+                given >= need && given < need * (1.0 + 1e-8),
+                "{given} for {need}"
+            );
             let share = |n: usize| s[n].first().map_or(0.0, |t| t.sinr);
             let powers: Vec<f64> = (0..3).map(|n| power(n, share(n))).collect();
             let top = powers.iter().copied().fold(0.0, f64::max);
