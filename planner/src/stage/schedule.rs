@@ -283,7 +283,7 @@ mod tests {
         for i in 0..4 {
             let total = requirement_given(&s, i);
             assert!(
-                total >= 15.85 && total < 15.85 * (1.0 + 1e-8),
+                (15.85..15.85 * (1.0 + 1e-8)).contains(&total),
                 "target {i} gets its whole requirement"
             );
         }
