@@ -179,8 +179,7 @@ fn closed_form(
         let (v, leak) = match &a {
             None => (None, 0.0),
             Some((a, gamma_s)) => {
-                let u = a - &g * (models::array::inner(&g, a) * (c / (1.0 + c * gg)));
-                let s = models::array::inner(a, &u).re;
+                let (u, s) = whitened(&g, gg, c, a);
                 let v = u * Complex64::from(gamma_s.sqrt() / s);
                 let leak = models::array::inner(&g, &v).norm_sqr();
                 (Some(v), leak)
@@ -232,8 +231,16 @@ pub fn single_target_power(
     let a = target_channel(params, uav, target);
     let gg = models::array::power(&g);
     let c = params.comm_snr_threshold() / gg;
-    let s = models::array::power(&a) - c * models::array::inner(&g, &a).norm_sqr() / (1.0 + c * gg);
+    let (_, s) = whitened(&g, gg, c, &a);
     (1.0 / s, c)
+}
+
+/// `Q⁻¹ a` and `aᴴ Q⁻¹ a` for `Q = I + c g gᴴ` (`gg = ‖g‖²`), by Sherman-Morrison:
+/// `Q⁻¹ a = a − c (gᴴ a) g / (1 + c ‖g‖²)`.
+fn whitened(g: &CVector, gg: f64, c: f64, a: &CVector) -> (CVector, f64) {
+    let u = a - g * (models::array::inner(g, a) * (c / (1.0 + c * gg)));
+    let s = models::array::inner(a, &u).re;
+    (u, s)
 }
 
 /// P6 as the SOCP of the module documentation.
