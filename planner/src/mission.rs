@@ -8,7 +8,7 @@ use crate::hover::refine::RefineError;
 use crate::plan::{Beam, EnergySplit, Method, Mode, Plan, Slot};
 use crate::sca::ScaReport;
 use crate::stage::flying::{FlyingSolution, FlyingStage};
-use crate::stage::hovering::{AlternationReport, HoverError, HoverStage};
+use crate::stage::hovering::{AlternationReport, HOVER_EXCESS_TOLERANCE, HoverError, HoverStage};
 use models::array::{power, steering};
 use models::channel::{at_altitude, on_water};
 use models::signal::mrt_beam;
@@ -271,6 +271,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             return (Some(figure_j), Err(err));
         }
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
+        let x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
         let r = plan_stages_capped(
             scenario,
             &scenario.current,
@@ -484,8 +485,10 @@ fn hover_params(p: &models::Params) -> models::Params {
 /// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
 /// [`PROBE_MAX_EXTRA`] and bisecting between the last failure and the first success; `None`
 /// when no length up to that passes (P5 then decides). The stages start each hover at that
-/// length and never shorten it, so these are lower bounds on the slots they add; and P5, whose
-/// alternation only accepts steps that lower P6's excess, then meets the budget at once.
+/// length, or one slot shorter where P5 was seen to meet the budget there
+/// ([`shortened_by_p5`]), and never shorten it, so these are lower bounds on the slots they
+/// add; and P5, whose alternation only accepts steps that lower P6's excess, then meets the
+/// budget at once.
 ///
 /// The probe stops early, with fewer entries than hovers, once P3's estimate plus the slots
 /// found so far at hover power reaches `stop_j` (J), and at the first `None` if
@@ -511,7 +514,6 @@ fn resume_probe(
     stop_at_hopeless: bool,
 ) -> Vec<Option<usize>> {
     let p = &scenario.params;
-    let params = hover_params(p);
     // Hover e's first slot (the probe's hovers keep their planned lengths).
     let mut starts = Vec::with_capacity(hover.points.len());
     let mut n_before = 0;
@@ -521,20 +523,12 @@ fn resume_probe(
         n_before += point.hover_slots;
     }
     let least = |e: usize| {
-        let point = &hover.points[e];
-        least_passing(|extra: usize| {
-            hover_stage(
-                scenario,
-                current,
-                &params,
-                point,
-                point.usv_arrive,
-                point.hover_slots + extra,
-                starts[e] as f64 * p.slot,
-            )
-            .probe_feasible()
-            .unwrap_or(false)
-        })
+        probe_hover(
+            scenario,
+            current,
+            &hover.points[e],
+            starts[e] as f64 * p.slot,
+        )
     };
     // The hovers are independent: as many at a time as there are threads, the stop checks
     // then applied in order (a hover probed past the stop is the price of the parallelism).
@@ -563,6 +557,75 @@ fn resume_probe(
         }
     }
     out
+}
+
+/// The probe of one hover whose first slot is at `start_time` (s): the fewest slots to add so
+/// that P6 alone meets the budget on a starting USV path ([`least_passing`]).
+fn probe_hover(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    point: &crate::hover::HoverPoint,
+    start_time: f64,
+) -> Option<usize> {
+    let params = hover_params(&scenario.params);
+    least_passing(|extra| {
+        hover_stage(
+            scenario,
+            current,
+            &params,
+            point,
+            point.usv_arrive,
+            point.hover_slots + extra,
+            start_time,
+        )
+        .probe_feasible()
+        .unwrap_or(false)
+    })
+}
+
+/// The probed extra slots of a plan about to be planned, with each hover of two or more
+/// targets that needs some tried one slot shorter with the whole of P5, whose P7 moves the USV
+/// where the beams are cheaper: kept one shorter where P5 meets the budget there. (Measured
+/// on `k56`, whose kept plan hovers over clusters: 57.15 → 56.33 kJ. A single target's split
+/// is exact, and on the built-ins and layouts measured P5 never needed fewer slots than P6
+/// alone for one. Done here rather than in the probe that ranks the candidates, which would
+/// pay it for every candidate probed: about 8 ms on `paper-default`, none of whose plans it
+/// changes.) The hovers are independent and tried in parallel.
+fn shortened_by_p5(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    hover: &HoverPlan,
+    probed: Vec<usize>,
+) -> Vec<usize> {
+    let params = hover_params(&scenario.params);
+    let mut n = 0;
+    let mut starts = Vec::with_capacity(hover.points.len());
+    for (e, point) in hover.points.iter().enumerate() {
+        n += hover.flying_slots[e];
+        starts.push(n);
+        n += point.hover_slots;
+    }
+    (0..hover.points.len())
+        .into_par_iter()
+        .map(|e| {
+            let point = &hover.points[e];
+            let k = probed[e];
+            let shorter = point.targets.len() > 1
+                && k > 0
+                && hover_stage(
+                    scenario,
+                    current,
+                    &params,
+                    point,
+                    point.usv_arrive,
+                    point.hover_slots + k - 1,
+                    starts[e] as f64 * scenario.params.slot,
+                )
+                .solve(None)
+                .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE);
+            if shorter { k - 1 } else { k }
+        })
+        .collect()
 }
 
 /// The least `k` in `0..=PROBE_MAX_EXTRA` with `pass(k)`, searched one by one up to
@@ -604,7 +667,8 @@ enum Solved {
 
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
 /// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
-/// power) exceeds `cap_j` (J). `probed` are [`probe_extra_slots`] of `hover`, when known.
+/// power) exceeds `cap_j` (J). `probed` are the slots each hover starts with, when known:
+/// [`probe_extra_slots`] of `hover`, [`shortened_by_p5`].
 ///
 /// Given the hover plan every stage's end points are fixed, so without a cap the stages are
 /// solved in parallel, each hover at its probed length; a stage whose start slot then moves
@@ -623,10 +687,13 @@ pub fn plan_stages_capped(
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
         Some(x) => x.to_vec(),
-        None => probe_extra_slots(scenario, current, &hover, f64::INFINITY, false)
-            .into_iter()
-            .map(|k| k.unwrap_or(0))
-            .collect(),
+        None => {
+            let probed = probe_extra_slots(scenario, current, &hover, f64::INFINITY, false)
+                .into_iter()
+                .map(|k| k.unwrap_or(0))
+                .collect();
+            shortened_by_p5(scenario, current, &hover, probed)
+        }
     };
     let t_stages = Instant::now();
     let hover_params = hover_params(p);
@@ -690,7 +757,7 @@ pub fn plan_stages_capped(
                 first_n as f64 * p.slot,
             );
             match stage.solve(None) {
-                Ok(sol) if sol.excess <= 1e-6 => {
+                Ok(sol) if sol.excess <= HOVER_EXCESS_TOLERANCE => {
                     return Ok(Solved::Hovering(
                         sol,
                         extra,
@@ -899,6 +966,45 @@ mod tests {
         // And a resumed probe stops where a fresh one with its limits would.
         let again = resume_probe(&s, &s.current, &hover, &full, f64::INFINITY, true);
         assert_eq!(again, short);
+    }
+
+    #[test]
+    fn p5_shortens_cluster_hovers_only_where_it_meets_the_budget() {
+        // k56's kept plan hovers over clusters held at their centroids.
+        let s = scenarios::builtin("k56").unwrap().scenario;
+        let m = plan(&s).unwrap();
+        let hover = &m.hover;
+        let probed: Vec<usize> = probe_extra_slots(&s, &s.current, hover, f64::INFINITY, false)
+            .into_iter()
+            .map(|k| k.unwrap_or(0))
+            .collect();
+        let short = shortened_by_p5(&s, &s.current, hover, probed.clone());
+        let params = hover_params(&s.params);
+        let mut n = 0;
+        let mut shortened = 0;
+        for (e, point) in hover.points.iter().enumerate() {
+            n += hover.flying_slots[e];
+            let t = n as f64 * s.params.slot;
+            n += point.hover_slots;
+            if short[e] == probed[e] {
+                continue;
+            }
+            assert_eq!(short[e] + 1, probed[e], "hover {e}: one slot at most");
+            assert!(point.targets.len() > 1, "hover {e}: a cluster");
+            shortened += 1;
+            let stage = hover_stage(
+                &s,
+                &s.current,
+                &params,
+                point,
+                point.usv_arrive,
+                point.hover_slots + short[e],
+                t,
+            );
+            let sol = stage.solve(None).unwrap();
+            assert!(sol.excess <= HOVER_EXCESS_TOLERANCE, "hover {e}: {sol:?}");
+        }
+        assert!(shortened > 0, "P5 shortens some hover of k56");
     }
 
     #[test]

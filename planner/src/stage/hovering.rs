@@ -29,6 +29,9 @@ pub const EXCESS_PENALTY: f64 = 1e3;
 /// `T_max`, the most alternations.
 pub const MAX_ALTERNATIONS: usize = 12;
 
+/// Budget excess (W) up to which a hover counts as within `p_max` (solver rounding).
+pub const HOVER_EXCESS_TOLERANCE: f64 = 1e-6;
+
 /// One hover.
 pub struct HoverStage<'a> {
     /// Parameters.
@@ -263,7 +266,7 @@ impl HoverStage<'_> {
             let plan = schedule(self.params, &self.uav, &path[1..], &self.targets)?;
             for n in 1..=self.slots {
                 let b = self.slot_beams(&q, &path[n], &plan[n - 1])?;
-                if b.excess > 1e-6 {
+                if b.excess > HOVER_EXCESS_TOLERANCE {
                     continue 'paths;
                 }
             }
