@@ -21,4 +21,4 @@ pub use array::CVector;
 pub use current::{Current, CurrentField, TrueCurrent, Truth};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
-pub use scenario::{Scenario, ScenarioError};
+pub use scenario::{PlannerChoices, Scenario, ScenarioError};

@@ -30,6 +30,23 @@ pub struct Scenario {
     /// How the simulator's true current differs from the model (default: not at all).
     #[serde(default)]
     pub truth: Truth,
+    /// Choices of the planner beyond the paper's method (the `[planner]` table).
+    #[serde(default)]
+    pub planner: PlannerChoices,
+}
+
+/// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
+/// defaults are the method the benchmarks and the README's figures measure.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerChoices {
+    /// Give P3 the hover lengths that P6 will need at its start (probed with the stages' P6)
+    /// instead of its own sensing-time model alone. P3's model (A.II) ignores the beams'
+    /// interference, so P6 often lengthens its hovers afterwards; planned with the longer
+    /// hovers, P3 times the legs and places the USV for them. Measured on 11 `paper-default`
+    /// layouts: 3.2% less energy in sum (0.3-2.5 kJ each), P3's estimate within 0.5% of the
+    /// plan, for about 1.5x the planning time.
+    pub probed_hover_lengths: bool,
 }
 
 /// A scenario that is well-formed but cannot describe a mission.

@@ -3,12 +3,15 @@
 //! dependencies:
 //!
 //! `cargo run --release -p planner --example plan -- paper-default [repeats] [layout seeds...]`
+//! (`--probed-hover-lengths` anywhere sets the scenario's `[planner]` choice of that name)
 //!
 //! With layout seeds, the scenario's target generator is redrawn with each seed (as a Monte
 //! Carlo run does) and each layout is planned `repeats` times.
 
 fn main() {
-    let mut args = std::env::args().skip(1);
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    let probed = all.iter().any(|a| a == "--probed-hover-lengths");
+    let mut args = all.into_iter().filter(|a| a != "--probed-hover-lengths");
     let name = args.next().unwrap_or_else(|| "paper-default".into());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
     let seeds: Vec<u64> = args.filter_map(|s| s.parse().ok()).collect();
@@ -19,13 +22,15 @@ fn main() {
             std::process::exit(2);
         }
     };
+    let mut base = def.scenario.clone();
+    base.planner.probed_hover_lengths = probed;
     let layouts: Vec<(String, models::Scenario)> = if seeds.is_empty() {
-        vec![(name.clone(), def.scenario.clone())]
+        vec![(name.clone(), base.clone())]
     } else {
         seeds
             .iter()
             .map(|&seed| {
-                let mut s = def.scenario.clone();
+                let mut s = base.clone();
                 s.targets = def.layout.with_seed(seed).generate();
                 (format!("{name} (layout {seed})"), s)
             })

@@ -561,7 +561,7 @@ fn resume_probe(
 
 /// The probe of one hover whose first slot is at `start_time` (s): the fewest slots to add so
 /// that P6 alone meets the budget on a starting USV path ([`least_passing`]).
-fn probe_hover(
+pub(crate) fn probe_hover(
     scenario: &Scenario,
     current: &dyn CurrentField,
     point: &crate::hover::HoverPoint,

@@ -21,6 +21,8 @@
 //! [truth]                       # optional: how the simulator's current differs from the model
 //! scale = 1.2                   # amplitude factor; also shift = [dx, dy], gust_amplitude,
 //!                               # gust_period, gust_direction_deg, noise, seed
+//! [planner]                     # optional: choices beyond the paper's method
+//! probed_hover_lengths = true   # P3 plans the hover lengths P6 will need (models::PlannerChoices)
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables
@@ -68,6 +70,8 @@ struct RawScenario {
     truth: models::Truth,
     #[serde(default)]
     monte_carlo: crate::monte_carlo::MonteCarloSpec,
+    #[serde(default)]
+    planner: models::PlannerChoices,
 }
 
 fn still_water() -> Current {
@@ -271,6 +275,7 @@ fn build(raw: RawScenario, file: &str) -> Result<Definition, LoadError> {
         obstacles,
         current: raw.current,
         truth: raw.truth,
+        planner: raw.planner,
     };
     scenario.validate().map_err(|e| invalid(e.to_string()))?;
     raw.monte_carlo.validate().map_err(invalid)?;

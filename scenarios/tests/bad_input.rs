@@ -234,3 +234,18 @@ fn arbitrary_garbage_never_panics() {
         assert!(load(text).is_err(), "{text:?}");
     }
 }
+
+#[test]
+fn the_planner_table_sets_its_choices_and_rejects_unknown_keys() {
+    assert!(!load(GOOD).unwrap().scenario.planner.probed_hover_lengths);
+    let chosen = format!("{GOOD}\n[planner]\nprobed_hover_lengths = true\n");
+    assert!(load(&chosen).unwrap().scenario.planner.probed_hover_lengths);
+    rejects(
+        &format!("{GOOD}\n[planner]\nprobed_hover_length = true\n"),
+        &["probed_hover_length"],
+    );
+    rejects(
+        &format!("{GOOD}\n[planner]\nprobed_hover_lengths = 3\n"),
+        &["probed_hover_lengths"],
+    );
+}

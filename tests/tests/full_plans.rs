@@ -141,3 +141,31 @@ fn plan_json_round_trips_and_reverifies() {
     );
     assert!(verify(s, &back).ok());
 }
+
+#[test]
+fn probed_hover_lengths_plan_cheaper_and_p3_predicts_the_plan() {
+    // The `[planner] probed_hover_lengths` choice: P3 plans the hover lengths P6 needs.
+    let (s, m) = get("paper-default");
+    let mut probed = s.clone();
+    probed.planner.probed_hover_lengths = true;
+    let p = planner::plan(&probed).unwrap();
+    let r = verify(&probed, &p.plan);
+    assert!(r.margins.iter().all(|m| m.ok()), "{:?}", r.margins);
+    let (default_kj, probed_kj) = (m.plan.energy_kj.total, p.plan.energy_kj.total);
+    assert!(
+        probed_kj < default_kj * 0.99,
+        "{probed_kj} kJ against {default_kj} kJ"
+    );
+    // The stages add (almost) no hover slots to P3's plan, so its estimate holds.
+    let estimate = p.hover.estimated_energy_j / 1e3;
+    assert!(
+        (estimate - probed_kj).abs() < 0.01 * probed_kj,
+        "P3 {estimate} kJ, plan {probed_kj} kJ"
+    );
+    let added: usize = p.stages.iter().map(|r| r.extra_hover_slots).sum();
+    let added_default: usize = m.stages.iter().map(|r| r.extra_hover_slots).sum();
+    assert!(
+        added < added_default,
+        "{added} vs {added_default} slots added"
+    );
+}

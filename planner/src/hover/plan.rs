@@ -4,8 +4,8 @@
 use super::cluster::{ClusterOptions, Clustering, cluster};
 use super::order::{Order, OrderOptions, order};
 use super::refine::{
-    MAX_ITERATIONS, RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, refine_capped,
-    separated_start, separations_for,
+    MAX_ITERATIONS, RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, initial_point,
+    refine_capped, separated_start, separations_for,
 };
 use super::standoff::standoff_radius;
 use models::channel::at_altitude;
@@ -127,12 +127,14 @@ pub fn plan_hover_with(
         // One hover point straight above every target (sensing distance H).
         Method::SequentialAccess => {
             let clustering = crate::baseline::sequential_access::one_per_target(scenario);
-            let prepared = prepare(scenario, current, options, clustering, false, t0);
+            let prepared = prepare(scenario, current, options, clustering, false, t0)
+                .probed_if_chosen(scenario, current, options)?;
             finish(scenario, current, options, prepared)
         }
         Method::LeaderFollower => {
             let clustering = cluster(&scenario.params, &scenario.targets, &options.cluster);
-            let prepared = prepare(scenario, current, options, clustering, false, t0);
+            let prepared = prepare(scenario, current, options, clustering, false, t0)
+                .probed_if_chosen(scenario, current, options)?;
             finish(scenario, current, options, prepared)
         }
     }
@@ -154,6 +156,8 @@ pub struct Prepared {
     radius: Option<f64>,
     /// P3's warm start.
     warm: Option<Refined>,
+    /// Least hover times (s), or empty.
+    min_hover: Vec<f64>,
     t0: Instant,
     t1: Instant,
     t2: Instant,
@@ -183,6 +187,56 @@ impl Prepared {
     pub fn warm(mut self, x: Refined) -> Self {
         self.warm = Some(x);
         self
+    }
+
+    /// [`Prepared::probed`] when the scenario chooses it
+    /// ([`models::PlannerChoices::probed_hover_lengths`]), else the same candidate.
+    pub fn probed_if_chosen(
+        self,
+        scenario: &Scenario,
+        current: &dyn CurrentField,
+        options: &HoverOptions,
+    ) -> Result<Self, RefineError> {
+        if scenario.planner.probed_hover_lengths {
+            self.probed(scenario, current, options)
+        } else {
+            Ok(self)
+        }
+    }
+
+    /// The same candidate with P3's least hover times set to what the stages' P6 probe finds
+    /// at P3's start ([`probed_hover_times`]), the stand-off radii recomputed for those times,
+    /// and P3 started on the circles of those radii.
+    ///
+    /// Why: P3's hover model (timeconstraint, A.II) ignores the beams' interference, and P6
+    /// often needs a longer hover than P3 plans (SPEC.md section 7): on `paper-default` every
+    /// hover took two slots where P3 planned one. Planned with the hover lengths the stages
+    /// will fly, P3 times the legs and places the USV for them (measured: 0.4-2.5 kJ lower on
+    /// each of 11 `paper-default` layouts, 3.4% in sum, and its estimate then within 0.3% of
+    /// the plan).
+    pub fn probed(
+        mut self,
+        scenario: &Scenario,
+        current: &dyn CurrentField,
+        options: &HoverOptions,
+    ) -> Result<Self, RefineError> {
+        let x0 = initial_point(&refine_input(scenario, current, options, &self))?;
+        let least = probed_hover_times(scenario, current, &self, &x0);
+        let standoff = standoff_radii(scenario, &self, &self.start_hover, &least);
+        self.min_hover = least;
+        if standoff != self.standoff {
+            self.standoff = standoff;
+            self.warm = Some(initial_point(&refine_input(
+                scenario, current, options, &self,
+            ))?);
+        } else {
+            let mut x0 = x0;
+            for (t, m) in x0.hover_time.iter_mut().zip(&self.min_hover) {
+                *t = t.max(*m);
+            }
+            self.warm = Some(x0);
+        }
+        Ok(self)
     }
 
     /// The radius set by [`Prepared::within`].
@@ -247,6 +301,7 @@ fn refine_input<'a>(
         fixed_hover: options.method != crate::plan::Method::Proposed || prepared.hold,
         hover_radius: prepared.radius,
         warm_start: prepared.warm.clone(),
+        min_hover_time: prepared.min_hover.clone(),
     }
 }
 
@@ -365,6 +420,7 @@ pub fn prepare(
         hold: false,
         radius: None,
         warm: None,
+        min_hover: Vec::new(),
         t0,
         t1,
         t2,
@@ -378,6 +434,43 @@ pub fn prepare(
     };
     prepared.standoff = standoff_radii(scenario, &prepared, &prepared.start_hover, &times);
     prepared
+}
+
+/// The hover time (s) each hover point of `x` needs by the P6 probe of the stages
+/// ([`crate::mission::probe_hover`]): its sensing time rounded up to slots plus the slots P6
+/// alone needs beyond that on the USV's path from `x`'s arrival to departure point; the
+/// rounded sensing time alone where no length up to the probe's limit passes.
+fn probed_hover_times(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    prepared: &Prepared,
+    x: &Refined,
+) -> Vec<f64> {
+    use rayon::prelude::*;
+    let p = &scenario.params;
+    let mut t = 0.0;
+    let mut starts = Vec::with_capacity(x.hover.len());
+    for e in 0..x.hover.len() {
+        t += slots(x.flying_time[e], p.slot) as f64 * p.slot;
+        starts.push(t);
+        t += slots(x.hover_time[e], p.slot) as f64 * p.slot;
+    }
+    (0..x.hover.len())
+        .into_par_iter()
+        .map(|e| {
+            let c = &prepared.clustering.clusters[prepared.visiting[e]];
+            let point = HoverPoint {
+                position: x.hover[e],
+                centroid: c.centroid,
+                targets: c.targets.clone(),
+                hover_slots: slots(x.hover_time[e], p.slot),
+                usv_arrive: x.usv_arrive[e],
+                usv_leave: x.usv_leave[e],
+            };
+            let extra = crate::mission::probe_hover(scenario, current, &point, starts[e]);
+            (point.hover_slots + extra.unwrap_or(0)) as f64 * p.slot
+        })
+        .collect()
 }
 
 /// Runs P3 on a prepared clustering and rounds the durations to whole slots.

@@ -115,6 +115,8 @@ pub struct RefineInput<'a> {
     pub hover_radius: Option<f64>,
     /// Start the SCA here instead of at [`initial_point`] (a feasible point of this input).
     pub warm_start: Option<Refined>,
+    /// Least hover time (s) per hover point beyond the sensing need, or empty (one slot).
+    pub min_hover_time: Vec<f64>,
 }
 
 /// Range of the least horizontal target distance (m) of a hover point whose USV waits under the
@@ -253,7 +255,16 @@ impl RefineInput<'_> {
                 let d2 = (q - self.targets[k]).norm_squared() + h2;
                 self.params.gamma_s_total() * d2 * d2 / ce
             })
-            .fold(self.params.slot, f64::max)
+            .fold(self.least_hover(e), f64::max)
+    }
+
+    /// The least hover time (s) of hover point `e`: one slot, or [`RefineInput::min_hover_time`].
+    fn least_hover(&self, e: usize) -> f64 {
+        self.min_hover_time
+            .get(e)
+            .copied()
+            .unwrap_or(0.0)
+            .max(self.params.slot)
     }
 }
 
@@ -611,7 +622,7 @@ fn subproblem(input: &RefineInput<'_>, x: &Refined) -> (Problem, Vars) {
 
     // Hover points: time, reach, sensing time, communication at both ends, obstacles.
     for e in 0..e_count {
-        pr.nonneg(v(th[e]) - p.slot);
+        pr.nonneg(v(th[e]) - input.least_hover(e));
         if input.fixed_hover {
             pr.zero(v(q[e][0]) - input.start_hover[e].x);
             pr.zero(v(q[e][1]) - input.start_hover[e].y);
@@ -837,6 +848,7 @@ mod tests {
             fixed_hover: true,
             hover_radius: None,
             warm_start: None,
+            min_hover_time: Vec::new(),
         };
         let ends = usv_end_points(&input, &targets).expect("a chain exists");
         let chain = EndPointChain::new(&input, &targets);

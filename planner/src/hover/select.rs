@@ -145,6 +145,16 @@ pub fn candidates(
         &priority,
         |(label, o, clustering, separate, shape)| {
             let pr = prepare(scenario, current, &o, clustering.clone(), separate, t0);
+            let unprobed_key: CandidateKey = (
+                pr.visiting_targets(),
+                pr.separation_used() > 0,
+                matches!(shape, Shape::Held),
+                None,
+            );
+            let pr = match pr.probed_if_chosen(scenario, current, &o) {
+                Ok(pr) => pr,
+                Err(e) => return (unprobed_key, Err(e), None),
+            };
             let pr = match shape {
                 Shape::Free => pr,
                 Shape::Held => pr.held(),
