@@ -44,7 +44,7 @@ pub struct PlannerChoices {
     /// instead of its own sensing-time model alone. P3's model (A.II) ignores the beams'
     /// interference, so P6 often lengthens its hovers afterwards; planned with the longer
     /// hovers, P3 times the legs and places the USV for them. Measured on 11 `paper-default`
-    /// layouts: 3.2% less energy in sum (0.3-2.5 kJ each), P3's estimate within 0.5% of the
+    /// layouts: 3.2% less energy in sum (0.9-2.5 kJ each), P3's estimate within 1.5% of the
     /// plan, for about 1.5x the planning time.
     pub probed_hover_lengths: bool,
 }
