@@ -45,7 +45,8 @@ pub struct PlannerChoices {
     /// interference, so P6 often lengthens its hovers afterwards; planned with the longer
     /// hovers, P3 times the legs and places the USV for them. Measured on 11 `paper-default`
     /// layouts: 3.2% less energy in sum (0.9-2.5 kJ each), P3's estimate within 1.5% of the
-    /// plan, for about 1.5x the planning time.
+    /// plan, for about twice the planning time (`paper-default`: 0.19 s against 0.09 s on two
+    /// cores; P3 takes more SCA iterations, and near-tied candidates are planned in full).
     pub probed_hover_lengths: bool,
 }
 
