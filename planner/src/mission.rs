@@ -132,6 +132,9 @@ pub struct Mission {
     pub stages: Vec<StageReport>,
     /// The candidate hover plans the proposed method compared (empty for the baselines).
     pub candidates: Vec<CandidateReport>,
+    /// Whether P3 was given the hover lengths P6 needs at its start (the scenario's
+    /// `[planner] probed_hover_lengths`).
+    pub hover_lengths_probed: bool,
 }
 
 /// One candidate of [`plan`] and what became of it.
@@ -937,6 +940,7 @@ pub fn plan_stages_capped(
         hover,
         stages: reports,
         candidates: Vec::new(),
+        hover_lengths_probed: scenario.planner.probed_hover_lengths,
     })
 }
 

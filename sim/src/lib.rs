@@ -19,15 +19,18 @@ use scenarios::{Definition, LoadError};
 use std::path::PathBuf;
 
 /// Loads the scenario named by `--scenario` or `--scenario-file`.
+/// `--probed-hover-lengths` sets the scenario's `[planner]` choice of that name.
 pub fn load_scenario(args: &ScenarioArgs) -> Result<Definition, LoadError> {
-    match (&args.scenario, &args.scenario_file) {
+    let mut def = match (&args.scenario, &args.scenario_file) {
         (Some(name), None) => scenarios::builtin(name),
         (None, Some(path)) => scenarios::load_file(path),
         _ => Err(LoadError::Invalid {
             file: "command line".into(),
             message: "give --scenario NAME or --scenario-file PATH (see `sim list`)".into(),
         }),
-    }
+    }?;
+    def.scenario.planner.probed_hover_lengths |= args.probed_hover_lengths;
+    Ok(def)
 }
 
 /// The output folder: `--out`, or `out/<scenario>`.

@@ -168,6 +168,7 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
         },
         scenario_file: args.scenario_file.clone(),
         out: None,
+        probed_hover_lengths: false,
     };
     let def = match sim::load_scenario(&scenario) {
         Ok(d) => d,

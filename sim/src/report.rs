@@ -78,10 +78,15 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
     let p = &m.plan;
     let _ = writeln!(
         out,
-        "plan: {}, {} slots, {} hover points",
+        "plan: {}, {} slots, {} hover points{}",
         p.method.name(),
         r.slots,
-        p.hover_points.len()
+        p.hover_points.len(),
+        if m.hover_lengths_probed {
+            " (hover lengths probed with P6 before P3)"
+        } else {
+            ""
+        }
     );
     let e = &r.energy_kj;
     let _ = writeln!(

@@ -96,3 +96,41 @@ fn compare_plans_all_three_methods_and_writes_its_files() {
     );
     assert!(dir.path().join("compare.svg").is_file());
 }
+
+#[test]
+fn probed_hover_lengths_on_the_command_line_set_the_planner_choice() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "--scenario",
+            "paper-default",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = sim(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let total: f64 = text
+            .lines()
+            .find(|l| l.starts_with("energy (kJ):"))
+            .and_then(|l| l.split("total").nth(1))
+            .and_then(|t| t.split_whitespace().next())
+            .and_then(|t| t.parse().ok())
+            .unwrap_or_else(|| panic!("no total in {text}"));
+        (text, total)
+    };
+    let (probed, probed_kj) = plan(&["--probed-hover-lengths"]);
+    let (default, default_kj) = plan(&[]);
+    assert!(
+        probed.contains("hover lengths probed with P6 before P3"),
+        "{probed}"
+    );
+    assert!(!default.contains("hover lengths probed"), "{default}");
+    assert!(probed_kj < default_kj, "{probed_kj} vs {default_kj}");
+}

@@ -10,6 +10,7 @@ fn every_builtin_loads_and_summarizes_with_the_spec_thresholds() {
             scenario: Some(name.to_string()),
             scenario_file: None,
             out: None,
+            probed_hover_lengths: false,
         };
         let def = sim::load_scenario(&args).unwrap();
         def.scenario.validate().unwrap();
