@@ -489,7 +489,7 @@ fn hover_params(p: &models::Params) -> models::Params {
 /// [`PROBE_MAX_EXTRA`] and bisecting between the last failure and the first success; `None`
 /// when no length up to that passes (P5 then decides). The stages start each hover at that
 /// length, or one slot shorter where P5 was seen to meet the budget there
-/// ([`shortened_by_p5`]), and never shorten it, so these are lower bounds on the slots they
+/// (`shortened_by_p5`), and never shorten it, so these are lower bounds on the slots they
 /// add; and P5, whose alternation only accepts steps that lower P6's excess, then meets the
 /// budget at once.
 ///
@@ -671,7 +671,7 @@ enum Solved {
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
 /// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
 /// power) exceeds `cap_j` (J). `probed` are the slots each hover starts with, when known:
-/// [`probe_extra_slots`] of `hover`, [`shortened_by_p5`].
+/// [`probe_extra_slots`] of `hover`, one shorter where P5 meets the budget there.
 ///
 /// Given the hover plan every stage's end points are fixed, so without a cap the stages are
 /// solved in parallel, each hover at its probed length; a stage whose start slot then moves

@@ -1,6 +1,6 @@
 //! Scenario files for the UAV-USV planner and simulator: a TOML format a user can write by hand
-//! ([`file`]), seeded target-layout generators ([`layout`]), the ten built-in scenarios of the
-//! paper's Section VI ([`builtin`]), and errors that name the file, the field and what is
+//! ([`file`](mod@file)), seeded target-layout generators ([`layout`]), the ten built-in scenarios of the
+//! paper's Section VI ([`builtin()`]), and errors that name the file, the field and what is
 //! allowed ([`LoadError`]).
 
 pub mod builtin;

@@ -205,7 +205,7 @@ impl Prepared {
     }
 
     /// The same candidate with P3's least hover times set to what the stages' P6 probe finds
-    /// at P3's start ([`probed_hover_times`]), the stand-off radii recomputed for those times,
+    /// at P3's start (`probed_hover_times`), the stand-off radii recomputed for those times,
     /// and P3 started on the circles of those radii.
     ///
     /// Why: P3's hover model (timeconstraint, A.II) ignores the beams' interference, and P6

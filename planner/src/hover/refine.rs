@@ -326,7 +326,7 @@ pub fn separated_start(
 }
 
 /// The starting point of the SCA: centroids (or separated starts) as hover points; the USV's
-/// stage end points on their stand-off circles, chosen by [`usv_end_points`] (or, without a
+/// stage end points on their stand-off circles, chosen by `usv_end_points` (or, without a
 /// stand-off band, at the stand-off radius towards the previous and the next hover point,
 /// turned away from obstacles); hover times from (timeconstraint) at the hover points, flying
 /// times at the team's cruise speed.

@@ -218,7 +218,7 @@ fn closed_form(
     })
 }
 
-/// The least total power of a slot with one target, which [`closed_form`] shows is affine in
+/// The least total power of a slot with one target, which the closed form of P6 shows is affine in
 /// the target's SINR requirement `γ_s`: `P(γ_s) = γ_s / (aᴴ Q⁻¹ a) + γ_c / ‖g‖²`. Returns the
 /// slope (W per unit of SINR) and the intercept (W, the communication beam alone).
 pub fn single_target_power(
