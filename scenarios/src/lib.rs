@@ -1,7 +1,7 @@
 //! Scenario files for the UAV-USV planner and simulator: a TOML format a user can write by hand
-//! ([`file`](mod@file)), seeded target-layout generators ([`layout`]), the ten built-in scenarios of the
-//! paper's Section VI ([`builtin()`]), and errors that name the file, the field and what is
-//! allowed ([`LoadError`]).
+//! ([`file`](mod@file)), seeded target-layout generators ([`layout`]), the ten built-in
+//! scenarios of the paper's Section VI ([`builtin()`]), and errors that name the file, the field
+//! and what is allowed ([`LoadError`]).
 
 pub mod builtin;
 pub mod error;
