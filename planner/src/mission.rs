@@ -354,10 +354,13 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
 }
 
 /// A lower bound (J) on the energy of everything after flying stage `e`: the UAV's propulsion
-/// over the planned hover slots (at hover power) and over the straight legs between the
-/// remaining points (at the least energy per metre, `min_v P(v)/v`), and the USV's energy on
-/// the remaining flying legs, whose durations are fixed: a leg of `N` slots over `Δ` costs at
-/// least `N δ α (max(0, ‖Δ‖/(N δ) − w_max))²` by convexity, `w_max` the current's top speed.
+/// over the planned hover slots (at hover power); on each remaining flying leg of `N` slots
+/// over `Δ` between its hover points, the larger of `N δ min_v P(v)` (the UAV is airborne
+/// the whole leg, and no speed costs less than the least-power one) and `Δ min_v P(v)/v` (the
+/// least energy per metre), plus `N δ` times the least communication power (at distance `H`,
+/// the closest the USV can be); and the USV's energy on the remaining flying legs, whose
+/// durations are fixed: a leg of `N` slots over `Δ` costs at least
+/// `N δ α (max(0, ‖Δ‖/(N δ) − w_max))²` by convexity, `w_max` the current's top speed.
 fn remaining_bound(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -366,33 +369,37 @@ fn remaining_bound(
     e: usize,
 ) -> f64 {
     let p = &scenario.params;
-    let per_metre = (1..=400)
-        .map(|i| {
-            let v = p.v_uav_max * i as f64 / 400.0;
-            uav_propulsion_power(p, v) / v
-        })
-        .fold(f64::INFINITY, f64::min);
+    // Minima on a grid of speeds, less 1e-4 of them: a grid can miss the true minimum, but P
+    // is smooth and flat there (the miss is below 1e-5 at 0.05 m/s spacing).
+    let speeds = (1..=400).map(|i| p.v_uav_max * i as f64 / 400.0);
+    let per_metre = speeds
+        .clone()
+        .map(|v| uav_propulsion_power(p, v) / v)
+        .fold(f64::INFINITY, f64::min)
+        * (1.0 - 1e-4);
+    let least_power = speeds
+        .map(|v| uav_propulsion_power(p, v))
+        .fold(uav_propulsion_power(p, 0.0), f64::min)
+        * (1.0 - 1e-4);
+    let least_comm = models::thresholds::comm_power_for_distance(p, p.altitude);
     let hovers: f64 = hover.points[e.min(hover.points.len())..]
         .iter()
         .zip(&probed[e.min(probed.len())..])
         .map(|(h, x)| (h.hover_slots + x) as f64 * p.slot * p.hover_power())
         .sum();
-    let mut path: Vec<Vector2<f64>> = hover.points[e.min(hover.points.len())..]
-        .iter()
-        .map(|h| h.position)
-        .collect();
-    path.push(scenario.end);
-    let legs: f64 = path.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
     let w_max = current.max_speed();
-    let mut usv = 0.0;
+    let (mut uav, mut usv) = (0.0, 0.0);
     for leg in e + 1..hover.flying_slots.len() {
+        let t = hover.flying_slots[leg] as f64 * p.slot;
+        let q_from = hover.points[leg - 1].position;
+        let q_to = hover.points.get(leg).map_or(scenario.end, |h| h.position);
+        uav += (t * least_power).max((q_to - q_from).norm() * per_metre) + t * least_comm;
         let from = hover.points[leg - 1].usv_leave;
         let to = hover.points.get(leg).map_or(scenario.end, |h| h.usv_arrive);
-        let t = hover.flying_slots[leg] as f64 * p.slot;
         let excess = ((to - from).norm() / t - w_max).max(0.0);
         usv += t * p.alpha * excess * excess;
     }
-    hovers + legs * per_metre + usv
+    hovers + uav + usv
 }
 
 /// Pushes the slots of a flying stage.
@@ -1009,6 +1016,37 @@ mod tests {
             assert!(sol.excess <= HOVER_EXCESS_TOLERANCE, "hover {e}: {sol:?}");
         }
         assert!(shortened > 0, "P5 shortens some hover of k56");
+    }
+
+    #[test]
+    fn the_remaining_bound_is_below_what_the_plan_spends() {
+        for name in ["paper-default", "wave3", "k32"] {
+            let s = scenarios::builtin(name).unwrap().scenario;
+            let m = plan(&s).unwrap();
+            let mut extra = vec![0; m.hover.points.len()];
+            for r in m.stages.iter().filter(|r| r.mode == Mode::Hovering) {
+                extra[r.stage] = r.extra_hover_slots;
+            }
+            for e in 0..m.hover.flying_slots.len() {
+                let after: f64 = m
+                    .plan
+                    .slots
+                    .iter()
+                    .filter(|x| x.stage > e || (x.stage == e && x.mode == Mode::Hovering))
+                    .map(|x| x.energy_j.total())
+                    .sum();
+                let bound = remaining_bound(&s, &s.current, &m.hover, &extra, e);
+                assert!(
+                    bound <= after,
+                    "{name}, after stage {e}: {bound} J > {after} J"
+                );
+                // And not trivially so: the UAV is airborne the whole time.
+                assert!(
+                    bound >= 0.5 * after,
+                    "{name}, after stage {e}: {bound} J of {after} J"
+                );
+            }
+        }
     }
 
     #[test]
