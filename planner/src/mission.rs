@@ -524,22 +524,8 @@ fn resume_probe(
     stop_at_hopeless: bool,
 ) -> Vec<Option<usize>> {
     let p = &scenario.params;
-    // Hover e's first slot (the probe's hovers keep their planned lengths).
-    let mut starts = Vec::with_capacity(hover.points.len());
-    let mut n_before = 0;
-    for (e, point) in hover.points.iter().enumerate() {
-        n_before += hover.flying_slots[e];
-        starts.push(n_before);
-        n_before += point.hover_slots;
-    }
-    let least = |e: usize| {
-        probe_hover(
-            scenario,
-            current,
-            &hover.points[e],
-            starts[e] as f64 * p.slot,
-        )
-    };
+    let starts = hover_start_times(scenario, hover);
+    let least = |e: usize| probe_hover(scenario, current, &hover.points[e], starts[e]);
     // The hovers are independent: as many at a time as there are threads, the stop checks
     // then applied in order (a hover probed past the stop is the price of the parallelism).
     let threads = rayon::current_num_threads().max(1);
@@ -567,6 +553,16 @@ fn resume_probe(
         }
     }
     out
+}
+
+/// Mission time (s) of each hover's first slot when every hover keeps its planned length (the
+/// probe's assumption).
+fn hover_start_times(scenario: &Scenario, hover: &HoverPlan) -> Vec<f64> {
+    hover
+        .hover_slot_ranges()
+        .iter()
+        .map(|&(first, _)| (first - 1) as f64 * scenario.params.slot)
+        .collect()
 }
 
 /// The probe of one hover whose first slot is at `start_time` (s): the fewest slots to add so
@@ -608,13 +604,7 @@ fn shortened_by_p5(
     probed: Vec<usize>,
 ) -> Vec<usize> {
     let params = hover_params(&scenario.params);
-    let mut n = 0;
-    let mut starts = Vec::with_capacity(hover.points.len());
-    for (e, point) in hover.points.iter().enumerate() {
-        n += hover.flying_slots[e];
-        starts.push(n);
-        n += point.hover_slots;
-    }
+    let starts = hover_start_times(scenario, hover);
     (0..hover.points.len())
         .into_par_iter()
         .map(|e| {
@@ -629,7 +619,7 @@ fn shortened_by_p5(
                     point,
                     point.usv_arrive,
                     point.hover_slots + k - 1,
-                    starts[e] as f64 * scenario.params.slot,
+                    starts[e],
                 )
                 .solve(None)
                 .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE);
