@@ -145,16 +145,6 @@ pub fn candidates(
         &priority,
         |(label, o, clustering, separate, shape)| {
             let pr = prepare(scenario, current, &o, clustering.clone(), separate, t0);
-            let unprobed_key: CandidateKey = (
-                pr.visiting_targets(),
-                pr.separation_used() > 0,
-                matches!(shape, Shape::Held),
-                None,
-            );
-            let pr = match pr.probed_if_chosen(scenario, current, &o) {
-                Ok(pr) => pr,
-                Err(e) => return (unprobed_key, Err(e), None),
-            };
             let pr = match shape {
                 Shape::Free => pr,
                 Shape::Held => pr.held(),
@@ -166,6 +156,11 @@ pub fn candidates(
                 pr.is_held(),
                 pr.radius().map(f64::to_bits),
             );
+            // (P3's start, hence the probe, does not depend on the shape.)
+            let pr = match pr.probed_if_chosen(scenario, current, &o) {
+                Ok(pr) => pr,
+                Err(e) => return (key, Err(e), None),
+            };
             let held = pr.is_held();
             let chained = label == held_singles_label && k > 1;
             // Near above every target: P3 from the held plan's solution, so never worse than
