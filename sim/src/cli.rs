@@ -117,7 +117,9 @@ pub struct SweepArgs {
 /// `monte-carlo merge`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum MergeCommand {
-    /// Merge the `runs.csv` of shard folders into one study.
+    /// Merge the `runs.csv` of shard folders into one study. Every shard must be given and
+    /// finished: otherwise nothing is written, and the exit status is 1 with each missing or
+    /// unfinished shard named.
     Merge {
         /// Shard output folders.
         #[arg(required = true)]

@@ -62,7 +62,7 @@ fn run(args: &RunArgs) -> ExitCode {
 }
 
 fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
-    use sim::monte_carlo::{StudyOptions, StudySummary, merge, study};
+    use sim::monte_carlo::{MergeError, StudyOptions, StudySummary, merge, study};
     let report = |s: &StudySummary, out: &std::path::Path| {
         println!(
             "monte carlo: {} runs ({} planned, {} failed); success rate {:.1}%",
@@ -97,7 +97,7 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
             ""
         };
         println!(
-            "wrote {}/{{runs.csv, summary.json, overrun.svg{timings}}}",
+            "wrote {}/{{runs.csv, summary.json, overrun.svg, study.json{timings}}}",
             out.display()
         );
         if s.planned_runs == 0 {
@@ -112,7 +112,8 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
     if let Some(sim::cli::MergeCommand::Merge { dirs, out }) = &args.merge {
         return match merge(dirs, out) {
             Ok(s) => report(&s, out),
-            Err(e) => fail(EXIT_BAD_INPUT, &e),
+            Err(e @ MergeError::Incomplete(_)) => fail(EXIT_FAILED, &e.to_string()),
+            Err(e) => fail(EXIT_BAD_INPUT, &e.to_string()),
         };
     }
     let def = match sim::load_scenario(&args.scenario) {

@@ -11,6 +11,11 @@
 //! study resumes (`--resume`) without redoing or losing them; at the end `runs.csv` is written
 //! sorted by run, and `summary.json` and `overrun.svg` beside it. `--shard I/N` runs every N-th
 //! run from I, and `merge` combines shard folders into the study a single machine would write.
+//!
+//! Every folder also gets `study.json` ([`StudyMeta`]) before its first run: the scenario's
+//! fingerprint, the run count, the seed and the shard. With it `merge` names every shard that is
+//! missing, never started or did not finish (and merges nothing then), and `--resume` refuses a
+//! folder that holds another study.
 
 use crate::output::{write_atomic, write_json};
 use crate::run::{RunOptions, normal, simulate, splitmix};
@@ -19,7 +24,7 @@ use models::Truth;
 use num_complex::Complex64;
 use rayon::prelude::*;
 use scenarios::Definition;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -529,6 +534,18 @@ pub fn finish(
 pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, String> {
     let out = &options.out;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let meta = StudyMeta::of(def, options);
+    if options.resume
+        && let Some(old) = read_meta(out)?
+        && let Some((field, there, asked)) = old.difference(&meta, true)
+    {
+        return Err(format!(
+            "cannot resume {}: it holds another study ({field} {there}, not {asked}); give \
+             another --out, or leave out --resume to start anew",
+            out.display()
+        ));
+    }
+    write_json(&out.join(STUDY_FILE), &meta).map_err(|e| e.to_string())?;
     let part = out.join("runs.csv.part");
     let mut done: BTreeMap<usize, String> = BTreeMap::new();
     if options.resume {
@@ -615,28 +632,282 @@ pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, S
     Ok(summary)
 }
 
-/// Merges shard folders into one study.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<StudySummary, String> {
-    let mut lines = BTreeMap::new();
-    let mut scenario = String::new();
-    for d in dirs {
-        let text = std::fs::read_to_string(d.join("runs.csv"))
-            .map_err(|e| format!("{}: {e}", d.join("runs.csv").display()))?;
-        for (run, line) in read_rows(&text) {
-            if lines.insert(run, line).is_some() {
-                return Err(format!(
-                    "run {run} appears in two shards (last in {})",
-                    d.display()
-                ));
-            }
-        }
-        if scenario.is_empty()
-            && let Ok(s) = std::fs::read_to_string(d.join("summary.json"))
-            && let Ok(v) = serde_json::from_str::<serde_json::Value>(&s)
-        {
-            scenario = v["scenario"].as_str().unwrap_or_default().to_string();
+/// The file that names the study a folder holds.
+pub const STUDY_FILE: &str = "study.json";
+
+/// `study.json`: which study (or which shard of one) a folder holds. [`study`] writes it before
+/// its first run, so that [`merge`] can tell a shard that never started, one that was
+/// interrupted and one that finished apart, and check that the shards belong together.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StudyMeta {
+    /// Scenario name.
+    pub scenario: String,
+    /// Fingerprint of the loaded scenario (parameters, targets, layout, planner choices and the
+    /// `[monte_carlo]` ranges): shards of one study plan and draw the same things.
+    pub definition: String,
+    /// Runs of the whole study.
+    pub runs: usize,
+    /// Study seed.
+    pub seed: u64,
+    /// Whether every plan is also flown open loop.
+    pub compare_open_loop: bool,
+    /// `[I, N]` of a shard; absent for a whole study.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<(usize, usize)>,
+}
+
+impl StudyMeta {
+    /// The study that `options` run on `def`.
+    pub fn of(def: &Definition, options: &StudyOptions) -> StudyMeta {
+        StudyMeta {
+            scenario: def.scenario.name.clone(),
+            definition: fingerprint(def),
+            runs: options.runs,
+            seed: options.seed,
+            compare_open_loop: options.compare_open_loop,
+            shard: options.shard,
         }
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    finish(out, &scenario, &lines)
+
+    /// `(I, N)`, `(0, 1)` for a whole study.
+    pub fn shard_or_whole(&self) -> (usize, usize) {
+        self.shard.unwrap_or((0, 1))
+    }
+
+    /// The runs this folder must hold when it is finished.
+    pub fn expected_runs(&self) -> impl Iterator<Item = usize> + use<> {
+        let (k, n) = self.shard_or_whole();
+        (0..self.runs).filter(move |i| i % n == k)
+    }
+
+    /// What tells this study from `other`: `(field, this, other)` of the first field that
+    /// differs. `same_shard` also compares the shard index, not only the shard count.
+    fn difference(
+        &self,
+        other: &StudyMeta,
+        same_shard: bool,
+    ) -> Option<(&'static str, String, String)> {
+        let shard = |m: &StudyMeta| match (m.shard, same_shard) {
+            (None, true) => "none".to_string(),
+            (Some((i, n)), true) => format!("{i}/{n}"),
+            (_, false) => m.shard_or_whole().1.to_string(),
+        };
+        let fields = |m: &StudyMeta| {
+            [
+                ("scenario", m.scenario.clone()),
+                ("scenario fingerprint", m.definition.clone()),
+                ("--runs", m.runs.to_string()),
+                ("--seed", m.seed.to_string()),
+                ("--compare-open-loop", m.compare_open_loop.to_string()),
+                (if same_shard { "--shard" } else { "shard count" }, shard(m)),
+            ]
+        };
+        fields(self)
+            .into_iter()
+            .zip(fields(other))
+            .find(|((_, a), (_, b))| a != b)
+            .map(|((name, a), (_, b))| (name, a, b))
+    }
+}
+
+/// FNV-1a (64 bit) of the definition's debug form, which prints every number exactly.
+fn fingerprint(def: &Definition) -> String {
+    let text = format!("{:?}|{:?}|{:?}", def.scenario, def.layout, def.monte_carlo);
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+fn read_meta(dir: &Path) -> Result<Option<StudyMeta>, String> {
+    let path = dir.join(STUDY_FILE);
+    match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text)
+            .map(Some)
+            .map_err(|e| format!("{}: not a study file: {e}", path.display())),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
+/// Why a shard keeps a study from being merged.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ShardProblem {
+    /// A folder given that holds no study (no `study.json`): the shard never started, or the
+    /// folder is not a study's.
+    NotStarted {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// A shard that started and did not finish (`runs.csv.part` is there, or `runs.csv` is not):
+    /// killed, timed out, or still running. `--resume` finishes it.
+    Unfinished {
+        /// The folder.
+        dir: PathBuf,
+        /// `(I, N)`.
+        shard: (usize, usize),
+        /// Its runs that finished.
+        done: usize,
+        /// Its runs.
+        expected: usize,
+    },
+    /// A shard of the study that none of the folders given holds.
+    NotGiven {
+        /// `(I, N)`.
+        shard: (usize, usize),
+    },
+}
+
+impl std::fmt::Display for ShardProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShardProblem::NotStarted { dir } => {
+                write!(f, "{}: not started (no {STUDY_FILE})", dir.display())?;
+                if !dir.exists() {
+                    write!(f, ", no such folder")?;
+                }
+                Ok(())
+            }
+            ShardProblem::Unfinished {
+                dir,
+                shard: (i, n),
+                done,
+                expected,
+            } => write!(
+                f,
+                "{} (shard {i}/{n}): {done} of {expected} runs, interrupted or still running \
+                 (finish it with --resume)",
+                dir.display()
+            ),
+            ShardProblem::NotGiven { shard: (i, n) } => {
+                write!(f, "shard {i}/{n}: in none of the folders given")
+            }
+        }
+    }
+}
+
+/// Why shard folders were not merged. Nothing is written in either case.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MergeError {
+    /// The study is not complete: these shards are missing or unfinished.
+    #[error("not merged, the study is incomplete: {}", list(.0))]
+    Incomplete(Vec<ShardProblem>),
+    /// The folders cannot make one study: unreadable, of different studies, or overlapping.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+fn list(problems: &[ShardProblem]) -> String {
+    problems
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Merges shard folders into one study: `runs.csv`, `summary.json`, `overrun.svg` and
+/// `study.json` in `out`, the files one process running the whole study writes.
+///
+/// Every shard `0..N` of the study must be given and finished; otherwise nothing is written and
+/// the error lists each missing or unfinished shard ([`MergeError::Incomplete`]). Folders of
+/// different studies (scenario, runs, seed, shard count), two folders of one shard, and a row
+/// that does not belong to its shard are [`MergeError::Invalid`].
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<StudySummary, MergeError> {
+    let mut problems = Vec::new();
+    let mut study: Option<(StudyMeta, &Path)> = None;
+    let mut given: BTreeMap<usize, &Path> = BTreeMap::new();
+    let mut lines = BTreeMap::new();
+    for d in dirs {
+        let Some(meta) = read_meta(d).map_err(MergeError::Invalid)? else {
+            if d.join("runs.csv").exists() {
+                return Err(MergeError::Invalid(format!(
+                    "{}: runs.csv without {STUDY_FILE} (written by an older sim?): rerun the shard",
+                    d.display()
+                )));
+            }
+            problems.push(ShardProblem::NotStarted { dir: d.clone() });
+            continue;
+        };
+        match &study {
+            Some((first, first_dir)) => {
+                if let Some((field, a, b)) = first.difference(&meta, false) {
+                    return Err(MergeError::Invalid(format!(
+                        "{} and {} are not shards of one study: {field} {a} and {b}",
+                        first_dir.display(),
+                        d.display()
+                    )));
+                }
+            }
+            None => study = Some((meta.clone(), d)),
+        }
+        let shard = meta.shard_or_whole();
+        if let Some(other) = given.insert(shard.0, d) {
+            return Err(MergeError::Invalid(format!(
+                "shard {}/{} is in two folders: {} and {}",
+                shard.0,
+                shard.1,
+                other.display(),
+                d.display()
+            )));
+        }
+        let read = |name: &str| match std::fs::read_to_string(d.join(name)) {
+            Ok(text) => Ok(Some(read_rows(&text))),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(MergeError::Invalid(format!(
+                "{}: {e}",
+                d.join(name).display()
+            ))),
+        };
+        // A study rewrites `runs.csv.part` with every row it keeps before its first run and
+        // removes it after writing `runs.csv`: while it is there, it holds the finished rows.
+        let (csv, part) = (read("runs.csv")?, read("runs.csv.part")?);
+        let expected: Vec<usize> = meta.expected_runs().collect();
+        let unfinished = csv.is_none() || part.is_some();
+        let rows = part.or(csv).unwrap_or_default();
+        if let Some(run) = rows.keys().find(|r| expected.binary_search(r).is_err()) {
+            return Err(MergeError::Invalid(format!(
+                "{}: run {run} is not one of shard {}/{} of a {}-run study",
+                d.display(),
+                shard.0,
+                shard.1,
+                meta.runs
+            )));
+        }
+        if unfinished || rows.len() < expected.len() {
+            problems.push(ShardProblem::Unfinished {
+                dir: d.clone(),
+                shard,
+                done: rows.len(),
+                expected: expected.len(),
+            });
+            continue;
+        }
+        lines.extend(rows);
+    }
+    if let Some((meta, _)) = &study {
+        let n = meta.shard_or_whole().1;
+        problems.extend(
+            (0..n)
+                .filter(|k| !given.contains_key(k))
+                .map(|k| ShardProblem::NotGiven { shard: (k, n) }),
+        );
+    }
+    let Some((meta, _)) = study else {
+        return Err(if problems.is_empty() {
+            MergeError::Invalid("no shard folder given".to_string())
+        } else {
+            MergeError::Incomplete(problems)
+        });
+    };
+    if !problems.is_empty() {
+        return Err(MergeError::Incomplete(problems));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| MergeError::Invalid(format!("{}: {e}", out.display())))?;
+    let merged = StudyMeta {
+        shard: None,
+        ..meta
+    };
+    write_json(&out.join(STUDY_FILE), &merged).map_err(|e| MergeError::Invalid(e.to_string()))?;
+    finish(out, &merged.scenario, &lines).map_err(MergeError::Invalid)
 }
