@@ -2,7 +2,8 @@
 //! generated K = 200 layout. Run with `cargo bench -p planner --bench hover`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::hover::plan::{HoverOptions, plan_hover};
+use planner::hover::plan::HoverOptions;
+use planner::hover::plan_hover;
 use std::hint::black_box;
 
 fn k200() -> models::Scenario {

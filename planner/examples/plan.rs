@@ -11,7 +11,17 @@
 fn main() {
     let all: Vec<String> = std::env::args().skip(1).collect();
     let probed = all.iter().any(|a| a == "--probed-hover-lengths");
-    let mut args = all.into_iter().filter(|a| a != "--probed-hover-lengths");
+    let sets: Vec<(String, f64)> = all
+        .iter()
+        .filter_map(|a| {
+            a.split_once('=')
+                .map(|(k, v)| (k.to_string(), v.parse().unwrap()))
+        })
+        .collect();
+    let horizontal = all.iter().any(|a| a == "horizontal");
+    let mut args = all
+        .into_iter()
+        .filter(|a| a != "--probed-hover-lengths" && a != "horizontal" && !a.contains('='));
     let name = args.next().unwrap_or_else(|| "paper-default".into());
     let repeats: usize = args.next().and_then(|r| r.parse().ok()).unwrap_or(1);
     let seeds: Vec<u64> = args.filter_map(|s| s.parse().ok()).collect();
@@ -24,6 +34,19 @@ fn main() {
     };
     let mut base = def.scenario.clone();
     base.planner.probed_hover_lengths = probed;
+    if horizontal {
+        base.params.array = models::params::ArrayGeometry::Horizontal;
+    }
+    for (k, v) in &sets {
+        match k.as_str() {
+            "gamma_c" => base.params.gamma_c = *v,
+            "gamma_s_total_db" => base.params.gamma_s_total_db = *v,
+            "gamma_s_db" => base.params.gamma_s_db = *v,
+            "p_max" => base.params.p_max = *v,
+            "z_max" => base.params.z_max = *v as usize,
+            _ => panic!("unknown {k}"),
+        }
+    }
     let layouts: Vec<(String, models::Scenario)> = if seeds.is_empty() {
         vec![(name.clone(), base.clone())]
     } else {

@@ -4,7 +4,6 @@
 pub mod leader_follower;
 pub mod sequential_access;
 
-use crate::hover::plan::{HoverOptions, plan_hover_with};
 use crate::mission::{Mission, PlanError, plan_stages};
 use crate::plan::Method;
 use models::Scenario;
@@ -12,15 +11,12 @@ use std::time::Instant;
 
 /// Plans a scenario with any method.
 pub fn plan_method(scenario: &Scenario, method: Method) -> Result<Mission, PlanError> {
-    if method == Method::Proposed {
-        return crate::mission::plan(scenario);
-    }
     let t0 = Instant::now();
-    let options = HoverOptions {
-        method,
-        ..HoverOptions::default()
+    let hover = match method {
+        Method::Proposed => return crate::mission::plan(scenario),
+        Method::SequentialAccess => sequential_access::hover_plan(scenario, &scenario.current)?,
+        Method::LeaderFollower => leader_follower::hover_plan(scenario, &scenario.current)?,
     };
-    let hover = plan_hover_with(scenario, &scenario.current, &options)?;
     let mut mission = plan_stages(scenario, &scenario.current, method, hover)?;
     mission.plan.solve_ms.total = t0.elapsed().as_secs_f64() * 1e3;
     Ok(mission)

@@ -4,39 +4,28 @@
 use crate::conic::SolveError;
 use crate::hover::HoverPlan;
 use crate::hover::plan::HoverOptions;
+use crate::hover::probe::{
+    PROBE_MAX_EXTRA, hover_params, hover_stage, hover_start_times, probe_extra_slots, resume_probe,
+};
 use crate::hover::refine::RefineError;
 use crate::plan::{Beam, EnergySplit, Method, Mode, Plan, Slot};
 use crate::sca::ScaReport;
 use crate::stage::flying::{FlyingSolution, FlyingStage};
-use crate::stage::hovering::{AlternationReport, HOVER_EXCESS_TOLERANCE, HoverError, HoverStage};
+use crate::stage::hovering::{AlternationReport, HOVER_EXCESS_TOLERANCE, HoverError};
 use models::array::{power, steering};
 use models::channel::{at_altitude, on_water};
 use models::signal::mrt_beam;
 use models::uav_power::uav_propulsion_power;
 use models::usv_energy::usv_slot_energy;
 use models::{CurrentField, Scenario};
-use nalgebra::Vector2;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// Fraction of `p_max` the offline hovering beams leave unused, so that the in-loop replanner
-/// has room for its link margin and tracking errors (the plan is verified against the full
-/// `p_max`).
-pub const HOVER_POWER_HEADROOM: f64 = 0.1;
-
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
-
-/// Hover slots beyond the planned ones that the P6 probe tries one by one.
-pub const PROBE_SLOTS: usize = 3;
-
-/// Most hover slots beyond the planned ones that the P6 probe looks for (doubling from
-/// [`PROBE_SLOTS`]): a hover that needs more costs several kJ of hovering and hardly ever
-/// belongs to the cheapest plan, and P5 still decides it if that candidate is planned.
-pub const PROBE_MAX_EXTRA: usize = 32;
 
 /// A planning failure, naming the stage, the subproblem and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -162,13 +151,13 @@ pub struct CandidateReport {
 type Attempt = (Option<f64>, Result<Mission, PlanError>);
 
 /// Plans a scenario with the paper's method: the stages of every candidate hover plan
-/// ([`crate::hover::select`]) are optimized (in parallel) and the complete plan of least energy
+/// ([`crate::hover::search`]) are optimized (in parallel) and the complete plan of least energy
 /// is kept; the others are reported in [`Mission::candidates`].
 pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
     let p = &scenario.params;
     let list =
-        crate::hover::select::candidates(scenario, &scenario.current, &HoverOptions::default())?;
+        crate::hover::search::candidates(scenario, &scenario.current, &HoverOptions::default())?;
     // P3 ignores the sensing beams' interference with the link (SPEC.md section 7), so hovers
     // it plans too short are lengthened by the stages; the P6 probe finds most of that cheaply
     // and, added to P3's estimate, ranks the candidates far closer to their planned energies.
@@ -455,140 +444,6 @@ pub fn plan_stages(
     plan_stages_capped(scenario, current, method, hover, None, None)
 }
 
-/// The hover stage of point `e` of `hover`, `slots` long, with the USV from `usv_from` and the
-/// stage's first slot at `start_time` (s); `params` has the hover's power headroom.
-fn hover_stage<'a>(
-    scenario: &'a Scenario,
-    current: &'a dyn CurrentField,
-    params: &'a models::Params,
-    point: &crate::hover::HoverPoint,
-    usv_from: Vector2<f64>,
-    slots: usize,
-    start_time: f64,
-) -> HoverStage<'a> {
-    HoverStage {
-        params,
-        current,
-        obstacles: &scenario.obstacles,
-        uav: point.position,
-        usv_from,
-        usv_to: point.usv_leave,
-        slots,
-        targets: point
-            .targets
-            .iter()
-            .map(|&k| (k, scenario.targets[k], scenario.params.gamma_s_total()))
-            .collect(),
-        start_time,
-    }
-}
-
-/// The offline hovers' parameters: `p_max` less [`HOVER_POWER_HEADROOM`].
-fn hover_params(p: &models::Params) -> models::Params {
-    models::Params {
-        p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
-        ..p.clone()
-    }
-}
-
-/// For each hover of `hover`, the fewest slots to add so that P6 alone, on the starting USV
-/// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
-/// [`PROBE_MAX_EXTRA`] and bisecting between the last failure and the first success; `None`
-/// when no length up to that passes (P5 then decides). The stages start each hover at that
-/// length, or one slot shorter where P5 was seen to meet the budget there
-/// (`shortened_by_p5`), and never shorten it, so these are lower bounds on the slots they
-/// add; and P5, whose alternation only accepts steps that lower P6's excess, then meets the
-/// budget at once.
-///
-/// The probe stops early, with fewer entries than hovers, once P3's estimate plus the slots
-/// found so far at hover power reaches `stop_j` (J), and at the first `None` if
-/// `stop_at_hopeless`: the candidate cannot come first then.
-pub fn probe_extra_slots(
-    scenario: &Scenario,
-    current: &dyn CurrentField,
-    hover: &HoverPlan,
-    stop_j: f64,
-    stop_at_hopeless: bool,
-) -> Vec<Option<usize>> {
-    resume_probe(scenario, current, hover, &[], stop_j, stop_at_hopeless)
-}
-
-/// [`probe_extra_slots`] with the first hovers' results `known` from an earlier, stopped
-/// probe: the same result, without solving those hovers again.
-fn resume_probe(
-    scenario: &Scenario,
-    current: &dyn CurrentField,
-    hover: &HoverPlan,
-    known: &[Option<usize>],
-    stop_j: f64,
-    stop_at_hopeless: bool,
-) -> Vec<Option<usize>> {
-    let p = &scenario.params;
-    let starts = hover_start_times(scenario, hover);
-    let least = |e: usize| probe_hover(scenario, current, &hover.points[e], starts[e]);
-    // The hovers are independent: as many at a time as there are threads, the stop checks
-    // then applied in order (a hover probed past the stop is the price of the parallelism).
-    let threads = rayon::current_num_threads().max(1);
-    let mut out: Vec<Option<usize>> = Vec::with_capacity(hover.points.len());
-    let mut ahead: Vec<Option<usize>> = Vec::new();
-    for e in 0..hover.points.len() {
-        let k = match known.get(e) {
-            Some(&k) => k,
-            None => {
-                if ahead.is_empty() {
-                    let to = hover.points.len().min(e + threads);
-                    ahead = (e..to).into_par_iter().map(least).collect();
-                    ahead.reverse();
-                }
-                ahead.pop().expect("a window covers this hover")
-            }
-        };
-        out.push(k);
-        if k.is_none() && stop_at_hopeless {
-            break;
-        }
-        let found = out.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power();
-        if hover.estimated_energy_j + found >= stop_j {
-            break;
-        }
-    }
-    out
-}
-
-/// Mission time (s) of each hover's first slot when every hover keeps its planned length (the
-/// probe's assumption).
-fn hover_start_times(scenario: &Scenario, hover: &HoverPlan) -> Vec<f64> {
-    hover
-        .hover_slot_ranges()
-        .iter()
-        .map(|&(first, _)| (first - 1) as f64 * scenario.params.slot)
-        .collect()
-}
-
-/// The probe of one hover whose first slot is at `start_time` (s): the fewest slots to add so
-/// that P6 alone meets the budget on a starting USV path ([`least_passing`]).
-pub(crate) fn probe_hover(
-    scenario: &Scenario,
-    current: &dyn CurrentField,
-    point: &crate::hover::HoverPoint,
-    start_time: f64,
-) -> Option<usize> {
-    let params = hover_params(&scenario.params);
-    least_passing(|extra| {
-        hover_stage(
-            scenario,
-            current,
-            &params,
-            point,
-            point.usv_arrive,
-            point.hover_slots + extra,
-            start_time,
-        )
-        .probe_feasible()
-        .unwrap_or(false)
-    })
-}
-
 /// The probed extra slots of a plan about to be planned, with each hover of two or more
 /// targets that needs some tried one slot shorter with the whole of P5, whose P7 moves the USV
 /// where the beams are cheaper: kept one shorter where P5 meets the budget there. (Measured
@@ -626,35 +481,6 @@ fn shortened_by_p5(
             if shorter { k - 1 } else { k }
         })
         .collect()
-}
-
-/// The least `k` in `0..=PROBE_MAX_EXTRA` with `pass(k)`, searched one by one up to
-/// [`PROBE_SLOTS`], then by doubling and bisection (assuming `pass` is monotone there); `None`
-/// when none passes.
-fn least_passing(pass: impl Fn(usize) -> bool) -> Option<usize> {
-    if let Some(k) = (0..=PROBE_SLOTS).find(|&k| pass(k)) {
-        return Some(k);
-    }
-    let (mut fail, mut ok) = (PROBE_SLOTS, None);
-    let mut k = PROBE_SLOTS + 1;
-    while k <= PROBE_MAX_EXTRA {
-        if pass(k) {
-            ok = Some(k);
-            break;
-        }
-        fail = k;
-        k *= 2;
-    }
-    let mut ok = ok?;
-    while ok - fail > 1 {
-        let mid = (fail + ok) / 2;
-        if pass(mid) {
-            ok = mid;
-        } else {
-            fail = mid;
-        }
-    }
-    Some(ok)
 }
 
 /// A stage's solution, with its wall-clock time (ms).
@@ -949,11 +775,7 @@ mod tests {
     fn a_complete_probe_has_one_entry_per_hover_even_past_a_hopeless_one() {
         // gs1's leader-follower plan has a hover that P6 alone meets at no length.
         let s = scenarios::builtin("gs1").unwrap().scenario;
-        let options = HoverOptions {
-            method: Method::LeaderFollower,
-            ..HoverOptions::default()
-        };
-        let hover = crate::hover::plan::plan_hover_with(&s, &s.current, &options).unwrap();
+        let hover = crate::baseline::leader_follower::hover_plan(&s, &s.current).unwrap();
         let full = probe_extra_slots(&s, &s.current, &hover, f64::INFINITY, false);
         assert_eq!(full.len(), hover.points.len());
         let first_none = full.iter().position(Option::is_none);
@@ -971,10 +793,20 @@ mod tests {
 
     #[test]
     fn p5_shortens_cluster_hovers_only_where_it_meets_the_budget() {
-        // k56's kept plan hovers over clusters held at their centroids.
+        // k56's clusters (Algorithm 1) held at their centroids.
         let s = scenarios::builtin("k56").unwrap().scenario;
-        let m = plan(&s).unwrap();
-        let hover = &m.hover;
+        let options = HoverOptions::default();
+        let clustering = crate::hover::cluster::cluster(&s.params, &s.targets, &options.cluster);
+        let prepared = crate::hover::plan::prepare(
+            &s,
+            &s.current,
+            &options,
+            clustering,
+            false,
+            Instant::now(),
+        )
+        .held();
+        let hover = &crate::hover::plan::finish(&s, &s.current, &options, prepared).unwrap();
         let probed: Vec<usize> = probe_extra_slots(&s, &s.current, hover, f64::INFINITY, false)
             .into_iter()
             .map(|k| k.unwrap_or(0))
@@ -1044,8 +876,7 @@ mod tests {
         // Without a cap the stages are solved in parallel; a cap no plan reaches keeps the
         // sequential order. Same plan, slot for slot.
         let s = scenarios::builtin("wave3").unwrap().scenario;
-        let hover =
-            crate::hover::plan::plan_hover_with(&s, &s.current, &HoverOptions::default()).unwrap();
+        let hover = crate::hover::plan_hover(&s, &HoverOptions::default()).unwrap();
         let run = |cap| {
             plan_stages_capped(&s, &s.current, Method::Proposed, hover.clone(), cap, None).unwrap()
         };
@@ -1055,23 +886,5 @@ mod tests {
         assert_eq!(parallel.plan.energy_kj, sequential.plan.energy_kj);
         let extra = |m: &Mission| m.stages.iter().map(|r| r.extra_hover_slots).sum::<usize>();
         assert_eq!(extra(&parallel), extra(&sequential));
-    }
-
-    #[test]
-    fn least_passing_finds_the_threshold_of_a_monotone_test() {
-        for t in 0..=PROBE_MAX_EXTRA {
-            let calls = std::cell::Cell::new(0);
-            let k = least_passing(|k| {
-                calls.set(calls.get() + 1);
-                k >= t
-            });
-            assert_eq!(k, Some(t));
-            assert!(
-                calls.get() <= PROBE_SLOTS + 1 + 2 * 8,
-                "{t}: {} calls",
-                calls.get()
-            );
-        }
-        assert_eq!(least_passing(|_| false), None);
     }
 }

@@ -7,4 +7,35 @@
 //! communication power free; hovers are the same P5. Same beamforming, same verifier.
 //!
 //! The switches live where they act: `OrderOptions::usv_weight`, `RefineInput::fixed_hover` and
-//! `FlyingStage::fixed_uav`; [`crate::baseline::plan_method`] sets them.
+//! `FlyingStage::fixed_uav`; [`hover_plan`] and [`crate::baseline::plan_method`] set them.
+
+use crate::hover::HoverPlan;
+use crate::hover::cluster::cluster;
+use crate::hover::plan::{HoverOptions, finish, prepare};
+use crate::hover::refine::RefineError;
+use models::{CurrentField, Scenario};
+use std::time::Instant;
+
+/// The hover plan: Algorithm 1's clusters, in the order of least UAV energy (the UAV's TSPN:
+/// no USV term, no current), held at their centroids.
+pub fn hover_plan(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+) -> Result<HoverPlan, RefineError> {
+    let mut options = HoverOptions {
+        fixed_hover: true,
+        ..HoverOptions::default()
+    };
+    options.order.usv_weight = 0.0;
+    let clustering = cluster(&scenario.params, &scenario.targets, &options.cluster);
+    let prepared = prepare(
+        scenario,
+        current,
+        &options,
+        clustering,
+        false,
+        Instant::now(),
+    )
+    .probed_if_chosen(scenario, current, &options)?;
+    finish(scenario, current, &options, prepared)
+}

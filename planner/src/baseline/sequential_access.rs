@@ -4,22 +4,31 @@
 //! exact Bi-TSPN, the time allocation the same P3 (with the hover points held fixed), and the
 //! stages the same P4/P5, so only the hover-point choice differs from the proposed method.
 
-use crate::hover::cluster::{Cluster, Clustering};
-use models::Scenario;
+use crate::hover::HoverPlan;
+use crate::hover::cluster::one_per_target;
+use crate::hover::plan::{HoverOptions, finish, prepare};
+use crate::hover::refine::RefineError;
+use models::{CurrentField, Scenario};
+use std::time::Instant;
 
-/// One cluster per target, its centroid the target itself.
-pub fn one_per_target(scenario: &Scenario) -> Clustering {
-    Clustering {
-        clusters: scenario
-            .targets
-            .iter()
-            .enumerate()
-            .map(|(k, t)| Cluster {
-                centroid: *t,
-                targets: vec![k],
-            })
-            .collect(),
-        initial_count: scenario.targets.len(),
-        spread: 0.0,
-    }
+/// The hover plan: one hover point straight above every target, held there.
+pub fn hover_plan(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+) -> Result<HoverPlan, RefineError> {
+    let options = HoverOptions {
+        fixed_hover: true,
+        ..HoverOptions::default()
+    };
+    let clustering = one_per_target(&scenario.targets);
+    let prepared = prepare(
+        scenario,
+        current,
+        &options,
+        clustering,
+        false,
+        Instant::now(),
+    )
+    .probed_if_chosen(scenario, current, &options)?;
+    finish(scenario, current, &options, prepared)
 }

@@ -81,7 +81,7 @@ pub fn cluster(params: &Params, targets: &[Vector2<f64>], options: &ClusterOptio
     let k = targets.len();
     let mut rng = SplitMix(options.seed);
     for e in initial_count(params, k)..=k {
-        if let Some(c) = cluster_count(params, targets, e, options, &mut rng) {
+        if let Some(c) = cluster_count(params, targets, e, params.z_max, options, &mut rng) {
             return c;
         }
     }
@@ -89,6 +89,23 @@ pub fn cluster(params: &Params, targets: &[Vector2<f64>], options: &ClusterOptio
     // cannot happen for a validated scenario (reach(1) exists); kept total for robustness.
     let assignment: Vec<usize> = (0..k).collect();
     build(targets, &assignment, k, initial_count(params, k), 0.0)
+}
+
+/// One cluster per target, its centroid the target itself (`E = K`: the UAV hovers above every
+/// target).
+pub fn one_per_target(targets: &[Vector2<f64>]) -> Clustering {
+    Clustering {
+        clusters: targets
+            .iter()
+            .enumerate()
+            .map(|(k, t)| Cluster {
+                centroid: *t,
+                targets: vec![k],
+            })
+            .collect(),
+        initial_count: targets.len(),
+        spread: 0.0,
+    }
 }
 
 /// `⌈K/Z⌉`, the least cluster count Algorithm 1 starts from.
@@ -105,17 +122,90 @@ pub fn cluster_with_count(
     options: &ClusterOptions,
 ) -> Option<Clustering> {
     let mut rng = SplitMix(options.seed ^ (e as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    cluster_count(params, targets, e, options, &mut rng)
+    cluster_count(params, targets, e, params.z_max, options, &mut rng)
+}
+
+/// Algorithm 1 with `E_in = e` clusters of at most `capacity` targets each (in place of Z),
+/// seeded by `(e, capacity)` alone: the covering clustering of least spread over the restarts
+/// (covering: every target within the sensing reach of its centroid for its cluster's size),
+/// or `None`. Only the reach depends on the parameters.
+pub fn cluster_with_capacity(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    e: usize,
+    capacity: usize,
+    options: &ClusterOptions,
+) -> Option<Clustering> {
+    let seed = options.seed
+        ^ (e as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ (capacity as u64).wrapping_mul(0xD1B5_4A32_D192_ED03);
+    cluster_count(params, targets, e, capacity, options, &mut SplitMix(seed))
+}
+
+/// Most cluster counts [`family`] tries; above it, a geometric grid of counts.
+pub const FAMILY_COUNTS: usize = 64;
+
+/// The cluster counts [`family`] tries for `k` targets: every count up to [`FAMILY_COUNTS`]
+/// targets, else a geometric grid from 1 to `k` (a function of `k` alone).
+fn family_counts(k: usize) -> Vec<usize> {
+    if k <= FAMILY_COUNTS {
+        return (1..=k).collect();
+    }
+    let mut out: Vec<usize> = (0..FAMILY_COUNTS)
+        .map(|i| {
+            let x = (k as f64).powf(i as f64 / (FAMILY_COUNTS - 1) as f64);
+            (x.round() as usize).clamp(1, k)
+        })
+        .collect();
+    out.dedup();
+    out
+}
+
+/// The clusterings the proposed method's search starts from: for every cluster count `E` of
+/// [`family_counts`] below `K` and every capacity `c` from `⌈K/E⌉` to `Z`,
+/// [`cluster_with_capacity`] where it covers; then `E = K`, one target per hover point. Distinct
+/// partitions only, in that order.
+///
+/// Every member is a function of the targets, `E` and `c` and is kept only by the reach: under a
+/// tighter requirement (a smaller `Z`, a shorter sensing reach) the family is a subset of this
+/// one, so the search of a looser setting contains every start of a tighter one.
+pub fn family(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    options: &ClusterOptions,
+) -> Vec<Clustering> {
+    let k = targets.len();
+    let z = params.z_max.max(1);
+    let mut out: Vec<Clustering> = Vec::new();
+    let mut seen: Vec<Vec<Vec<usize>>> = Vec::new();
+    let mut keep = |c: Clustering, out: &mut Vec<Clustering>| {
+        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
+        key.sort();
+        if !seen.contains(&key) {
+            seen.push(key);
+            out.push(c);
+        }
+    };
+    for e in family_counts(k).into_iter().filter(|&e| e < k) {
+        for capacity in k.div_ceil(e)..=z {
+            if let Some(c) = cluster_with_capacity(params, targets, e, capacity, options) {
+                keep(c, &mut out);
+            }
+        }
+    }
+    keep(one_per_target(targets), &mut out);
+    out
 }
 
 fn cluster_count(
     params: &Params,
     targets: &[Vector2<f64>],
     e: usize,
+    capacity: usize,
     options: &ClusterOptions,
     rng: &mut SplitMix,
 ) -> Option<Clustering> {
-    let z = params.z_max.max(1);
+    let z = capacity.max(1);
     let mut best: Option<(Vec<usize>, f64)> = None;
     for _ in 0..options.restarts.max(1) {
         let assignment = capacitated_kmeans(targets, e, z, options.max_iterations, rng);

@@ -7,9 +7,11 @@
 //! upstream costs more than going downstream, so the matrix is asymmetric.
 //!
 //! The open path start → every centroid → end is solved exactly by a Held-Karp dynamic program
-//! for up to [`HELD_KARP_MAX`] centroids; above that, nearest neighbour followed by Or-opt and
-//! 2-opt local search, which reports its gap to the assignment-problem lower bound. The exact
-//! optimum equals the MTZ MILP of Appendix A ([`super::mtz`]) on the same matrix.
+//! for up to [`HELD_KARP_MAX`] centroids; above that by the iterated local search of
+//! [`super::order_search`], which reports its gap to a lower bound (the larger of the
+//! assignment and the Lagrangian arborescence bounds). The exact optimum equals the MTZ MILP of
+//! Appendix A ([`super::mtz`]) and the DFJ branch and cut ([`super::dfj`]) on the same matrix;
+//! the local search is measured against the latter up to 60 nodes.
 
 use models::uav_power::{max_range_speed, uav_propulsion_power};
 use models::{CurrentField, Params};
@@ -173,7 +175,7 @@ pub fn order(
     let (sequence, method) = if centroids.len() <= HELD_KARP_MAX {
         (held_karp(&cost), OrderMethod::HeldKarp)
     } else {
-        (local_search(&cost), OrderMethod::LocalSearch)
+        (super::order_search::search(&cost), OrderMethod::LocalSearch)
     };
     let cost_total = path_cost(&cost, &sequence);
     let order = Order {
@@ -284,76 +286,6 @@ pub fn held_karp(cost: &[Vec<f64>]) -> Vec<usize> {
     seq.push(0);
     seq.reverse();
     seq
-}
-
-/// Nearest neighbour, then Or-opt (moves of 1–3 nodes, either direction) and 2-opt (segment
-/// reversals) until no move improves.
-pub fn local_search(cost: &[Vec<f64>]) -> Vec<usize> {
-    let n = cost.len();
-    let mut seq = vec![0];
-    let mut left: Vec<usize> = (1..n - 1).collect();
-    while !left.is_empty() {
-        let last = *seq.last().unwrap_or(&0);
-        let (pos, _) = left
-            .iter()
-            .enumerate()
-            .min_by(|a, b| cost[last][*a.1].total_cmp(&cost[last][*b.1]))
-            .unwrap_or((0, &0));
-        seq.push(left.swap_remove(pos));
-    }
-    seq.push(n - 1);
-    let mut best = path_cost(cost, &seq);
-    loop {
-        let mut improved = false;
-        // Or-opt: move segment seq[i..i+len] elsewhere, possibly reversed.
-        for len in 1..=3 {
-            let mut i = 1;
-            while i + len < seq.len() {
-                let seg: Vec<usize> = seq[i..i + len].to_vec();
-                let mut rest = seq.clone();
-                rest.drain(i..i + len);
-                let mut done = false;
-                for pos in 1..rest.len() {
-                    for reversed in [false, true] {
-                        let mut cand = rest.clone();
-                        let mut s = seg.clone();
-                        if reversed {
-                            s.reverse();
-                        }
-                        cand.splice(pos..pos, s);
-                        let c = path_cost(cost, &cand);
-                        if c < best - 1e-9 * best.abs().max(1.0) {
-                            seq = cand;
-                            best = c;
-                            improved = true;
-                            done = true;
-                            break;
-                        }
-                    }
-                    if done {
-                        break;
-                    }
-                }
-                i += 1;
-            }
-        }
-        // 2-opt: reverse seq[i..=j].
-        for i in 1..seq.len() - 1 {
-            for j in i + 1..seq.len() - 1 {
-                seq[i..=j].reverse();
-                let c = path_cost(cost, &seq);
-                if c < best - 1e-9 * best.abs().max(1.0) {
-                    best = c;
-                    improved = true;
-                } else {
-                    seq[i..=j].reverse();
-                }
-            }
-        }
-        if !improved {
-            return seq;
-        }
-    }
 }
 
 /// Best lower bound on the optimal open path cost: the larger of the assignment bound and the
@@ -713,7 +645,7 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            let seq = local_search(&cost);
+            let seq = super::super::order_search::search(&cost);
             let c = path_cost(&cost, &seq);
             let lb = lower_bound(&cost, c);
             assert!(lb <= c + 1e-9, "trial {trial}: bound {lb} above cost {c}");
@@ -729,7 +661,7 @@ mod tests {
             .iter()
             .map(|a| nodes.iter().map(|b| (a - b).abs()).collect())
             .collect();
-        let seq = local_search(&cost);
+        let seq = super::super::order_search::search(&cost);
         assert!((path_cost(&cost, &seq) - 61.0).abs() < 1e-9);
         assert!(assignment_lower_bound(&cost) <= 61.0 + 1e-9);
     }
@@ -741,7 +673,7 @@ mod tests {
             let n = 6 + trial % 11; // 6..=16 nodes: the exact optimum is known
             let cost = random_matrix(&mut rng, n);
             let opt = path_cost(&cost, &held_karp(&cost));
-            let heur = path_cost(&cost, &local_search(&cost));
+            let heur = path_cost(&cost, &super::super::order_search::search(&cost));
             assert!(assignment_lower_bound(&cost) <= opt + 1e-9);
             assert!(arborescence_lower_bound(&cost, heur) <= opt + 1e-9);
             let lb = lower_bound(&cost, heur);

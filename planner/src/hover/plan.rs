@@ -1,11 +1,12 @@
 //! The hover plan: clusters (Algorithm 1) → order (Bi-TSPN) → refinement (P3), with the
 //! durations rounded up to whole slots and every constraint re-checked with the models.
 
-use super::cluster::{ClusterOptions, Clustering, cluster};
+use super::cluster::{ClusterOptions, Clustering};
 use super::order::{Order, OrderOptions, order};
+use super::points::{HoverPlan, HoverPoint, HoverTiming};
 use super::refine::{
-    MAX_ITERATIONS, RefineError, RefineInput, RefineReport, Refined, STANDOFF_BAND, initial_point,
-    refine_capped, separated_start, separations_for,
+    MAX_ITERATIONS, RefineError, RefineInput, Refined, STANDOFF_BAND, initial_point, refine_capped,
+    separated_start, separations_for, timed_initial_point,
 };
 use super::standoff::standoff_radius;
 use models::channel::at_altitude;
@@ -13,82 +14,7 @@ use models::signal::{distance, mrt_comm_snr, mrt_sensing_snr, rate};
 use models::thresholds::sensing_distance_for;
 use models::{CurrentField, Scenario};
 use nalgebra::Vector2;
-use serde::Serialize;
 use std::time::Instant;
-
-/// One hover point of the plan, in visiting order.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct HoverPoint {
-    /// Refined UAV hover position `q_e` (m).
-    pub position: Vector2<f64>,
-    /// The cluster centroid it was refined from (m).
-    pub centroid: Vector2<f64>,
-    /// Targets sensed from here (scenario indices).
-    pub targets: Vec<usize>,
-    /// Whole hover slots.
-    pub hover_slots: usize,
-    /// USV position when the hover starts, `b^f_e` (m).
-    pub usv_arrive: Vector2<f64>,
-    /// USV position when the hover ends, `b^h_e` (m).
-    pub usv_leave: Vector2<f64>,
-}
-
-/// Wall-clock time of each step (ms).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct HoverTiming {
-    /// Algorithm 1.
-    pub cluster: f64,
-    /// Cost matrix and sequence.
-    pub order: f64,
-    /// P3.
-    pub refine: f64,
-}
-
-/// Output of hover-point selection (Section III).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct HoverPlan {
-    /// Hover points in visiting order.
-    pub points: Vec<HoverPoint>,
-    /// Whole flying slots per leg (E + 1; leg e ends at hover point e, the last at the end).
-    pub flying_slots: Vec<usize>,
-    /// UAV path length per leg (m).
-    pub path_length: Vec<f64>,
-    /// Energy estimate χ_Δ (J) at the rounded durations (eq. (chi_Delta), with the radiated
-    /// power of A.I/A.II).
-    pub estimated_energy_j: f64,
-    /// The clustering.
-    pub clustering: Clustering,
-    /// The visiting order (cost matrix, sequence).
-    pub order: Order,
-    /// P3's continuous solution, before rounding.
-    pub refined: Refined,
-    /// P3's iteration report.
-    pub refine: RefineReport,
-    /// Stand-off radius per hover point (m), see [`super::standoff`].
-    pub standoff: Vec<f64>,
-    /// Solve times.
-    pub timing_ms: HoverTiming,
-}
-
-impl HoverPlan {
-    /// Total mission slots.
-    pub fn total_slots(&self) -> usize {
-        self.flying_slots.iter().sum::<usize>()
-            + self.points.iter().map(|p| p.hover_slots).sum::<usize>()
-    }
-
-    /// First and last slot (1-based, inclusive) of each hover, in visiting order.
-    pub fn hover_slot_ranges(&self) -> Vec<(usize, usize)> {
-        let mut n = 0;
-        let mut out = Vec::with_capacity(self.points.len());
-        for (e, p) in self.points.iter().enumerate() {
-            n += self.flying_slots[e];
-            out.push((n + 1, n + p.hover_slots));
-            n += p.hover_slots;
-        }
-        out
-    }
-}
 
 /// Options of hover-point selection.
 #[derive(Debug, Clone, Copy, Default)]
@@ -97,47 +23,16 @@ pub struct HoverOptions {
     pub cluster: ClusterOptions,
     /// Cost-matrix options.
     pub order: OrderOptions,
-    /// Which method's hover points: the paper's, or a baseline's (see [`crate::baseline`]).
-    pub method: crate::plan::Method,
+    /// The hover points stay where the clustering puts them (the baselines, whose UAV path is
+    /// given: above the targets, or at the centroids); P3 then only allocates time and places
+    /// the USV's stage end points.
+    pub fixed_hover: bool,
 }
 
 /// Rounds a duration up to whole slots (at least one), forgiving the solver's last digits
 /// (1e-3 of a slot); callers re-check the constraints at the rounded value.
-fn slots(t: f64, slot: f64) -> usize {
+pub(crate) fn slots(t: f64, slot: f64) -> usize {
     ((t / slot) - 1e-3).ceil().max(1.0) as usize
-}
-
-/// Runs the three steps of Section III on a scenario.
-pub fn plan_hover(scenario: &Scenario, options: &HoverOptions) -> Result<HoverPlan, RefineError> {
-    plan_hover_with(scenario, &scenario.current, options)
-}
-
-/// As [`plan_hover`], with an explicit current model. The proposed method chooses Algorithm 1's
-/// `E_in` and the order among candidates by estimated energy ([`super::select`]); the
-/// baselines take their fixed clustering.
-pub fn plan_hover_with(
-    scenario: &Scenario,
-    current: &dyn CurrentField,
-    options: &HoverOptions,
-) -> Result<HoverPlan, RefineError> {
-    use crate::plan::Method;
-    let t0 = Instant::now();
-    match options.method {
-        Method::Proposed => super::select::select(scenario, current, options),
-        // One hover point straight above every target (sensing distance H).
-        Method::SequentialAccess => {
-            let clustering = crate::baseline::sequential_access::one_per_target(scenario);
-            let prepared = prepare(scenario, current, options, clustering, false, t0)
-                .probed_if_chosen(scenario, current, options)?;
-            finish(scenario, current, options, prepared)
-        }
-        Method::LeaderFollower => {
-            let clustering = cluster(&scenario.params, &scenario.targets, &options.cluster);
-            let prepared = prepare(scenario, current, options, clustering, false, t0)
-                .probed_if_chosen(scenario, current, options)?;
-            finish(scenario, current, options, prepared)
-        }
-    }
 }
 
 /// A clustering in visiting order with everything P3 needs, before P3 runs.
@@ -239,6 +134,18 @@ impl Prepared {
         Ok(self)
     }
 
+    /// The stand-off radii (m) P3 keeps the USV near, per hover point in visiting order.
+    pub fn standoff(&self) -> &[f64] {
+        &self.standoff
+    }
+
+    /// The same candidate with other stand-off radii (and no warm start).
+    pub fn with_standoff(mut self, standoff: Vec<f64>) -> Self {
+        self.standoff = standoff;
+        self.warm = None;
+        self
+    }
+
     /// The radius set by [`Prepared::within`].
     pub fn radius(&self) -> Option<f64> {
         self.radius
@@ -297,12 +204,36 @@ fn refine_input<'a>(
         standoff: prepared.standoff.clone(),
         separation: prepared.separation.clone(),
         start_hover: prepared.start_hover.clone(),
-        // The baselines' UAV paths are given: above the targets, or at the centroids.
-        fixed_hover: options.method != crate::plan::Method::Proposed || prepared.hold,
+        fixed_hover: options.fixed_hover || prepared.hold,
         hover_radius: prepared.radius,
         warm_start: prepared.warm.clone(),
         min_hover_time: prepared.min_hover.clone(),
     }
+}
+
+/// The direction from hover point `e` of `points` back towards the previous one (or the start):
+/// where the USV waits by default.
+fn usv_direction(scenario: &Scenario, points: &[Vector2<f64>], e: usize) -> Vector2<f64> {
+    let prev = if e == 0 {
+        scenario.start
+    } else {
+        points[e - 1]
+    };
+    let d = prev - points[e];
+    if d.norm() > 1e-9 {
+        d / d.norm()
+    } else {
+        Vector2::new(-1.0, 0.0)
+    }
+}
+
+/// The targets of the `e`-th hover point in visiting order.
+fn visited_targets(scenario: &Scenario, prepared: &Prepared, e: usize) -> Vec<Vector2<f64>> {
+    prepared.clustering.clusters[prepared.visiting[e]]
+        .targets
+        .iter()
+        .map(|&k| scenario.targets[k])
+        .collect()
 }
 
 /// Stand-off radii (m) of the hover points `points` with hover times `times`; zero where the
@@ -313,39 +244,20 @@ fn standoff_radii(
     points: &[Vector2<f64>],
     times: &[f64],
 ) -> Vec<f64> {
-    let p = &scenario.params;
-    prepared
-        .visiting
-        .iter()
-        .enumerate()
-        .map(|(e, &c)| {
+    (0..prepared.visiting.len())
+        .map(|e| {
             if prepared.separation[e].is_some() {
                 return 0.0;
             }
-            let prev = if e == 0 {
-                scenario.start
-            } else {
-                points[e - 1]
-            };
-            let d = points[e] - prev;
-            let dir = if d.norm() > 1e-9 {
-                d / d.norm()
-            } else {
-                Vector2::new(1.0, 0.0)
-            };
-            let targets: Vec<Vector2<f64>> = prepared.clustering.clusters[c]
-                .targets
-                .iter()
-                .map(|&k| scenario.targets[k])
-                .collect();
-            standoff_radius(p, &points[e], &targets, times[e], &(-dir))
+            let targets = visited_targets(scenario, prepared, e);
+            let dir = usv_direction(scenario, points, e);
+            standoff_radius(&scenario.params, &points[e], &targets, times[e], &dir)
         })
         .collect()
 }
 
-/// Orders a clustering (Bi-TSPN with `options.order`) and sets up P3's start: where `separate`
-/// and the targets allow it, the UAV hovers at least [`super::refine::SEPARATION`] from each
-/// target with the USV under it; otherwise the USV keeps a stand-off radius (see `standoff`).
+/// Orders a clustering (Bi-TSPN with `options.order`) and sets up P3's start
+/// ([`prepare_ordered`]).
 pub fn prepare(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -354,22 +266,49 @@ pub fn prepare(
     separate: bool,
     t0: Instant,
 ) -> Prepared {
-    let p = &scenario.params;
-    let mut order_options = options.order;
-    if options.method == crate::plan::Method::LeaderFollower {
-        // The UAV's TSPN alone: no USV term, no current.
-        order_options.usv_weight = 0.0;
-    }
     let t1 = Instant::now();
+    let ord = order_of(scenario, current, options, &clustering);
+    prepare_ordered(
+        scenario, current, options, clustering, ord, separate, t0, t1,
+    )
+}
+
+/// The Bi-TSPN order (with `options.order`) of a clustering's centroids between the
+/// scenario's start and end.
+pub fn order_of(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    clustering: &Clustering,
+) -> Order {
     let centroids: Vec<Vector2<f64>> = clustering.clusters.iter().map(|c| c.centroid).collect();
-    let ord = order(
-        p,
+    order(
+        &scenario.params,
         current,
         &scenario.start,
         &centroids,
         &scenario.end,
-        &order_options,
-    );
+        &options.order,
+    )
+}
+
+/// Sets up P3's start for a clustering in the order `ord` (of its centroids, from
+/// [`order_of`]): where `separate` and the targets allow it, the UAV hovers at least
+/// [`super::refine::SEPARATION`] from each target with the USV under it; otherwise the USV
+/// keeps a stand-off radius (see `standoff`). `t0` and `t1` are when the clustering and the
+/// order started (for the timings).
+pub fn prepare_ordered(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    clustering: Clustering,
+    ord: Order,
+    separate: bool,
+    t0: Instant,
+    t1: Instant,
+) -> Prepared {
+    let p = &scenario.params;
+    let centroids: Vec<Vector2<f64>> = clustering.clusters.iter().map(|c| c.centroid).collect();
     let t2 = Instant::now();
     let visiting: Vec<usize> = ord.sequence[1..ord.sequence.len() - 1]
         .iter()
@@ -437,7 +376,7 @@ pub fn prepare(
 }
 
 /// The hover time (s) each hover point of `x` needs by the P6 probe of the stages
-/// ([`crate::mission::probe_hover`]): its sensing time rounded up to slots plus the slots P6
+/// ([`super::probe::probe_hover`]): its sensing time rounded up to slots plus the slots P6
 /// alone needs beyond that on the USV's path from `x`'s arrival to departure point; the
 /// rounded sensing time alone where no length up to the probe's limit passes.
 fn probed_hover_times(
@@ -467,7 +406,7 @@ fn probed_hover_times(
                 usv_arrive: x.usv_arrive[e],
                 usv_leave: x.usv_leave[e],
             };
-            let extra = crate::mission::probe_hover(scenario, current, &point, starts[e]);
+            let extra = super::probe::probe_hover(scenario, current, &point, starts[e]);
             (point.hover_slots + extra.unwrap_or(0)) as f64 * p.slot
         })
         .collect()
@@ -492,7 +431,6 @@ pub fn finish_capped(
     mut prepared: Prepared,
     max_iterations: usize,
 ) -> Result<HoverPlan, RefineError> {
-    let p = &scenario.params;
     let refine = |input: &RefineInput<'_>| refine_capped(input, max_iterations);
     let (mut refined, mut report) = refine(&refine_input(scenario, current, options, &prepared))?;
     let again = standoff_radii(scenario, &prepared, &refined.hover, &refined.hover_time);
@@ -508,6 +446,22 @@ pub fn finish_capped(
         prepared.warm = None;
         (refined, report) = refine(&refine_input(scenario, current, options, &prepared))?;
     }
+    Ok(assemble(
+        scenario, current, options, prepared, refined, report,
+    ))
+}
+
+/// The hover plan of a P3 point `refined` of `prepared`: durations rounded up to whole slots
+/// (hover slots at least the sensing need at the hover points), and χ_Δ at the rounded point.
+fn assemble(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    prepared: Prepared,
+    refined: Refined,
+    report: crate::sca::ScaReport,
+) -> HoverPlan {
+    let p = &scenario.params;
     let t3 = Instant::now();
     let flying_slots: Vec<usize> = refined
         .flying_time
@@ -556,7 +510,7 @@ pub fn finish_capped(
     };
     let estimated_energy_j = refine_input(scenario, current, options, &prepared).energy(&rounded);
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-    Ok(HoverPlan {
+    HoverPlan {
         points,
         flying_slots,
         path_length: refined.path_length.clone(),
@@ -571,7 +525,24 @@ pub fn finish_capped(
         refined,
         refine: report,
         standoff: prepared.standoff,
-    })
+    }
+}
+
+/// The hover plan at P3's starting point with every flying leg timed for least energy
+/// ([`super::refine::timed_initial_point`]), without running P3: the search's screen.
+pub fn start_plan(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    prepared: Prepared,
+) -> Result<HoverPlan, RefineError> {
+    let x = timed_initial_point(&refine_input(scenario, current, options, &prepared))?;
+    let report = crate::sca::ScaReport {
+        iterations: 0,
+        stop: crate::sca::StopReason::IterationCap,
+        objective_history: Vec::new(),
+    };
+    Ok(assemble(scenario, current, options, prepared, x, report))
 }
 
 /// Re-checks a hover plan against the constraints P3 was given, with the models only (not the
@@ -667,79 +638,4 @@ pub fn check_hover_plan(scenario: &Scenario, plan: &HoverPlan) -> Vec<String> {
         }
     }
     bad
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn plan(name: &str) -> (Scenario, HoverPlan) {
-        let s = scenarios::builtin(name).unwrap().scenario;
-        let h = plan_hover(&s, &HoverOptions::default()).unwrap();
-        (s, h)
-    }
-
-    #[test]
-    fn builtin_hover_plans_satisfy_their_constraints() {
-        for name in ["paper-default", "wave3", "wave-3", "gs5", "pmax15", "k32"] {
-            let (s, h) = plan(name);
-            let bad = check_hover_plan(&s, &h);
-            assert!(bad.is_empty(), "{name}: {bad:?}");
-            assert!(h.points.len() >= s.targets.len().div_ceil(s.params.z_max));
-            eprintln!(
-                "{name}: E={} slots={} energy={:.1} kJ iters={} {:?} ms={:?}",
-                h.points.len(),
-                h.total_slots(),
-                h.estimated_energy_j / 1e3,
-                h.refine.iterations,
-                h.refine.stop,
-                h.timing_ms
-            );
-        }
-    }
-
-    #[test]
-    fn the_objective_never_increases_across_sca_iterations() {
-        for name in ["paper-default", "wave-3", "k56"] {
-            let (_, h) = plan(name);
-            let hist = &h.refine.objective_history;
-            assert!(hist.len() >= 2, "{name}: at least one step");
-            for w in hist.windows(2) {
-                assert!(w[1] <= w[0] + 1e-9 * w[0], "{name}: {hist:?}");
-            }
-            assert!(
-                hist.last().unwrap() < &hist[0],
-                "{name}: refinement improves on the start"
-            );
-        }
-    }
-
-    #[test]
-    fn a_single_target_hovers_ceil_of_total_over_per_slot_snr() {
-        for (target, beta) in [
-            ([150.0, 150.0], 11.79),
-            ([40.0, 260.0], 11.79),
-            ([90.0, 200.0], 14.8),
-        ] {
-            let mut s = scenarios::builtin("paper-default").unwrap().scenario;
-            s.targets = vec![Vector2::new(target[0], target[1])];
-            s.params.beta_dbm = beta;
-            let h = plan_hover(&s, &HoverOptions::default()).unwrap();
-            assert!(check_hover_plan(&s, &h).is_empty());
-            assert_eq!(h.points.len(), 1);
-            let hp = &h.points[0];
-            let d = distance(&at_altitude(&s.params, &hp.position), &s.targets[0]);
-            let gamma = mrt_sensing_snr(&s.params, s.params.p_sense, d);
-            let want = (s.params.gamma_s_total() / gamma).ceil().max(1.0) as usize;
-            // P3 may hover longer than sensing needs (to let the USV sail during the hover);
-            // then its time, rounded up to whole slots, decides.
-            let p3 = slots(h.refined.hover_time[0], s.params.slot);
-            assert_eq!(
-                hp.hover_slots,
-                want.max(p3),
-                "target {target:?}, beta {beta}: γ = {gamma}, P3 {} s",
-                h.refined.hover_time[0]
-            );
-        }
-    }
 }

@@ -389,6 +389,64 @@ pub fn initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
     })
 }
 
+/// [`initial_point`] with every flying leg's duration set to the one of least energy for its
+/// end points (the UAV's propulsion and communication power over the leg, and the USV's energy
+/// against the current along it: a convex function of the duration, minimized by golden-section
+/// search between the speed limits' least duration and ten times it), the UAV flying at least
+/// its least-power speed (a leg slower than that loiters: hovering costs more than cruising). A
+/// cheap estimate of the energy P3 reaches from this start, for screening hover plans before
+/// P3 runs.
+pub fn timed_initial_point(input: &RefineInput<'_>) -> Result<Refined, RefineError> {
+    let p = input.params;
+    let mut x = initial_point(input)?;
+    let e_count = input.e();
+    let loiter = models::uav_power::min_power_speed(p);
+    for e in 0..=e_count {
+        let from_b = if e == 0 {
+            input.start
+        } else {
+            x.usv_leave[e - 1]
+        };
+        let to_b = if e < e_count {
+            x.usv_arrive[e]
+        } else {
+            input.end
+        };
+        let straight = x.path_length[e];
+        let least = (straight / p.v_uav_max)
+            .max((to_b - from_b).norm() / p.v_usv_max)
+            .max(p.slot);
+        let length = |t: f64| straight.max(loiter * t);
+        let energy = |t: f64| {
+            t * (uav_propulsion_power(p, length(t) / t) + p.p_comm)
+                + input.usv_leg_energy(&from_b, &to_b, t)
+        };
+        let (mut lo, mut hi) = (least, 10.0 * least + 10.0 * p.slot);
+        let golden = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut a, mut b) = (hi - golden * (hi - lo), lo + golden * (hi - lo));
+        let (mut fa, mut fb) = (energy(a), energy(b));
+        for _ in 0..40 {
+            if fa <= fb {
+                hi = b;
+                b = a;
+                fb = fa;
+                a = hi - golden * (hi - lo);
+                fa = energy(a);
+            } else {
+                lo = a;
+                a = b;
+                fa = fb;
+                b = lo + golden * (hi - lo);
+                fb = energy(b);
+            }
+        }
+        let t = 0.5 * (lo + hi);
+        x.flying_time[e] = t;
+        x.path_length[e] = length(t);
+    }
+    Ok(x)
+}
+
 /// A flying leg's duration (s) in the SCA's start: the longer of the UAV's distance `dq` and the
 /// USV's `db` at the team's cruise speed, long enough that the USV needs at most 0.9 of its top
 /// speed, and at least one slot.

@@ -1,0 +1,440 @@
+//! The proposed method's search over hover plans (Section III). A hover plan is a partition of
+//! the targets into hover points (each within Z targets and within the sensing reach of its
+//! point), their visiting order, each point's freedom in P3 (held at its start, or within
+//! [`NEAR_ABOVE`] m of it) and whether P3 plans the hover lengths that P6 needs
+//! ([`super::plan::Prepared::probed`]). Algorithm 1 fixes the partition from its least
+//! covering `E_in`; which partition is cheapest depends on the scenario and the array (under
+//! SPEC.md's model a big cluster needs a long hover: the sensing SNR falls as `d⁴`, the targets
+//! share `p_s`, and P6's interference lengthens the hover beyond P3's estimate, SPEC.md
+//! section 7), so the search looks at all of them:
+//!
+//! 1. **Family.** Every clustering of [`super::cluster::family`]: Algorithm 1 at every cluster
+//!    count `E` and every capacity up to Z, and one hover point per target. A tighter
+//!    requirement (a smaller Z, a shorter reach) gives a subset of the family, so every start of
+//!    a tighter setting is also a start of a looser one.
+//! 2. **Screen.** Each clustering in its Bi-TSPN order ([`super::order_search`] above 16
+//!    nodes), held at its centroids, at P3's starting point with golden-section timed legs
+//!    ([`super::plan::start_plan`]); those within [`START_MARGIN`] of the least start get the
+//!    hover slots a P6 probe ([`super::probe`]) adds at it: a cheap estimate of the plan.
+//! 3. **Refine.** One hover point per target always, and up to [`MAX_REFINED`] clusterings of
+//!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, are refined by P3
+//!    ([`jobs_for`] says how).
+//!
+//! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
+//! slots the probe adds at P3's solution, plans them in that order, skips or abandons each
+//! once it costs more than a cheaper complete plan, and keeps the cheapest. Every choice is a
+//! function of the scenario alone (fixed seeds, fixed margins, results collected in order), so
+//! the plan does not depend on the number of threads.
+
+use super::cluster::{Clustering, family};
+use super::order::Order;
+use super::plan::{HoverOptions, finish, order_of, prepare_ordered, start_plan};
+use super::points::HoverPlan;
+use super::probe::probe_extra_slots;
+use super::refine::RefineError;
+use models::{CurrentField, Scenario};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Radius (m) around each target within which the one-per-target structures near the targets
+/// keep their hover points: close enough above the target that P6 stays as cheap as straight
+/// above, far enough to shorten the flight.
+pub const NEAR_ABOVE: f64 = 15.0;
+
+/// Structures whose P3 starting point alone (no probe) is more than this fraction above the
+/// least are not probed.
+pub const START_MARGIN: f64 = 0.15;
+
+/// Clusterings whose screen is within this fraction of the least are refined by P3.
+pub const SCREEN_MARGIN: f64 = 0.04;
+
+/// Most clusterings of several targets per hover point refined by P3 (one target per hover
+/// point is always refined).
+pub const MAX_REFINED: usize = 3;
+
+/// A refined candidate hover plan and how it was made.
+#[derive(Debug, Clone)]
+pub struct Candidate {
+    /// What the candidate is, for reports.
+    pub label: String,
+    /// Its hover plan (P3 converged).
+    pub hover: HoverPlan,
+    /// Whether its hover points were held at their starts.
+    pub held: bool,
+}
+
+/// How a structure's hover points may move in P3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    /// Not at all.
+    Held,
+    /// Within [`NEAR_ABOVE`] of their starts.
+    Near,
+}
+
+/// One structure of the search: a clustering of the family, an order weight, the starts and
+/// the shape.
+#[derive(Debug, Clone, Copy)]
+struct Structure {
+    clustering: usize,
+    /// The USV term's weight in eq. (cost): 1 (Bi-TSPN) or 0 (UAV energy).
+    usv_weight: f64,
+    shape: Shape,
+}
+
+/// What makes two refined candidates the same: hover target sets in order, USV under the UAV,
+/// held, radius, probed hover lengths.
+type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool);
+
+impl Structure {
+    fn label(&self, clustering: &Clustering, probed: bool) -> String {
+        let e = clustering.clusters.len();
+        let largest = clustering
+            .clusters
+            .iter()
+            .map(|c| c.targets.len())
+            .max()
+            .unwrap_or(0);
+        let points = if largest == 1 {
+            format!("E = {e}, one target each")
+        } else {
+            format!("E = {e}, up to {largest} targets each")
+        };
+        let order = if self.usv_weight > 0.0 {
+            "Bi-TSPN order"
+        } else {
+            "UAV-energy order"
+        };
+        let shape = match (self.shape, largest == 1) {
+            (Shape::Held, true) => "above every target (held)".to_string(),
+            (Shape::Held, false) => "at the centroids (held)".to_string(),
+            (Shape::Near, _) => format!("within {NEAR_ABOVE} m of every target"),
+        };
+        let lengths = if probed {
+            ", P3 with P6's hover lengths"
+        } else {
+            ""
+        };
+        format!("{points}, {order}, {shape}{lengths}")
+    }
+
+    fn options(&self, options: &HoverOptions) -> HoverOptions {
+        let mut o = *options;
+        o.order.usv_weight = self.usv_weight;
+        // The orders' bounds are computed for the kept candidate only (mission::plan).
+        o.order.bound = false;
+        o
+    }
+}
+
+/// One P3 job of the search: a structure, with P3's own hover times or P6's hover lengths
+/// (`probed`).
+#[derive(Debug, Clone, Copy)]
+struct Job {
+    structure: Structure,
+    probed: bool,
+}
+
+/// The P3 jobs for clustering `i` of the family (module documentation, step 3). A clustering
+/// of several targets per point: held at its centroids, with P3's own hover times. One target
+/// per point: held above the targets (sequential access's plan), and within [`NEAR_ABOVE`] m
+/// of them with P6's hover lengths, in the Bi-TSPN and in the UAV-energy order.
+/// (Measured on `paper-default` and its generator's layouts: free hover points and clusters
+/// planned with the lengths P6 needs at P3's start never won; P6's lengths at the start are
+/// pessimistic for clusters, whose USV P3 then moves, and exact for one target above.)
+fn jobs_for(i: usize, singles: bool) -> Vec<Job> {
+    let s = |usv_weight: f64, shape: Shape| Structure {
+        clustering: i,
+        usv_weight,
+        shape,
+    };
+    let job = |structure: Structure, probed: bool| Job { structure, probed };
+    if !singles {
+        return vec![job(s(1.0, Shape::Held), false)];
+    }
+    vec![
+        job(s(1.0, Shape::Held), false),
+        job(s(1.0, Shape::Near), true),
+        job(s(0.0, Shape::Near), true),
+    ]
+}
+
+/// The candidates of the proposed method (see the module documentation), P3 refined, in
+/// increasing order of P3's estimate; duplicates removed.
+pub fn candidates(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+) -> Result<Vec<Candidate>, RefineError> {
+    let p = &scenario.params;
+    let k = scenario.targets.len();
+    let t0 = Instant::now();
+    let family = family(p, &scenario.targets, &options.cluster);
+    let t1 = Instant::now();
+    // Orders, once per clustering and weight: the Bi-TSPN order of every clustering (the
+    // screen's), the UAV-energy order where a refined structure asks for it (below).
+    let bi = *options;
+    let orders: Vec<Order> = family
+        .par_iter()
+        .with_max_len(1)
+        .map(|c| {
+            let mut o = bi;
+            o.order.bound = false;
+            order_of(scenario, current, &o, c)
+        })
+        .collect();
+    let t2 = Instant::now();
+    // Step 3: every clustering held at its centroids, at P3's starting point with timed legs,
+    // then the P6 probe of those within START_MARGIN of the least.
+    let held = Structure {
+        clustering: 0,
+        usv_weight: 1.0,
+        shape: Shape::Held,
+    };
+    let starts: Vec<Option<HoverPlan>> = (0..family.len())
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|i| {
+            let o = held.options(options);
+            let pr = prepare_ordered(
+                scenario,
+                current,
+                &o,
+                family[i].clone(),
+                orders[i].clone(),
+                false,
+                t0,
+                t1,
+            )
+            .held();
+            start_plan(scenario, current, &o, pr).ok()
+        })
+        .collect();
+    let least_start = starts
+        .iter()
+        .flatten()
+        .map(|h| h.estimated_energy_j)
+        .fold(f64::INFINITY, f64::min);
+    let screens: Vec<Option<f64>> = starts
+        .par_iter()
+        .with_max_len(1)
+        .map(|start| {
+            let start = start.as_ref()?;
+            if start.estimated_energy_j > least_start * (1.0 + START_MARGIN) {
+                return None;
+            }
+            let extra = probe_extra_slots(scenario, current, start, f64::INFINITY, true);
+            let hopeless = extra.len() < start.points.len() || extra.iter().any(Option::is_none);
+            let found: usize = extra.iter().flatten().sum();
+            (!hopeless).then(|| start.estimated_energy_j + found as f64 * p.slot * p.hover_power())
+        })
+        .collect();
+    // Step 4: the clusterings to refine, by screen; one target per hover point always.
+    let mut ranked: Vec<(usize, f64)> = screens
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| s.map(|s| (i, s)))
+        .collect();
+    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
+    let singles = family.len() - 1;
+    let mut chosen: Vec<usize> = ranked
+        .iter()
+        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
+        .map(|r| r.0)
+        .take(MAX_REFINED)
+        .collect();
+    chosen.insert(0, singles);
+    let jobs: Vec<Job> = chosen
+        .iter()
+        .flat_map(|&i| jobs_for(i, family[i].clusters.len() == k))
+        .collect();
+    let priority: Vec<usize> = (0..jobs.len()).collect();
+    type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
+    let refined: Vec<Refined> = crate::queue::in_priority_order(jobs, &priority, |job| {
+        let s = job.structure;
+        let o = s.options(options);
+        let ord = if s.usv_weight == bi.order.usv_weight {
+            orders[s.clustering].clone()
+        } else {
+            order_of(scenario, current, &o, &family[s.clustering])
+        };
+        let pr = prepare_ordered(
+            scenario,
+            current,
+            &o,
+            family[s.clustering].clone(),
+            ord,
+            false,
+            t0,
+            t1,
+        );
+        let pr = match s.shape {
+            Shape::Held => pr.held(),
+            Shape::Near => pr.within(NEAR_ABOVE),
+        };
+        let key = |pr: &super::plan::Prepared| -> CandidateKey {
+            (
+                pr.visiting_targets(),
+                pr.separation_used() > 0,
+                pr.is_held(),
+                pr.radius().map(f64::to_bits),
+                job.probed,
+            )
+        };
+        let key = key(&pr);
+        let pr = if job.probed {
+            match pr.probed(scenario, current, &o) {
+                Ok(pr) => pr,
+                Err(e) => return vec![(key, Err(e))],
+            }
+        } else {
+            pr
+        };
+        let held = pr.is_held();
+        let label = s.label(&family[s.clustering], job.probed);
+        let hover = finish(scenario, current, &o, pr);
+        vec![(key, hover.map(|hover| Candidate { label, hover, held }))]
+    });
+    let refined: Refined = refined.into_iter().flatten().collect();
+    let t3 = Instant::now();
+    let mut seen: Vec<CandidateKey> = Vec::new();
+    let mut out = Vec::new();
+    let mut first_error = None;
+    for (key, r) in refined {
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        match r {
+            Ok(mut c) => {
+                let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+                c.hover.timing_ms.cluster = ms(t0, t1);
+                c.hover.timing_ms.order = ms(t1, t2);
+                c.hover.timing_ms.refine = ms(t2, t3);
+                out.push(c);
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    out.sort_by(|a, b| {
+        a.hover
+            .estimated_energy_j
+            .total_cmp(&b.hover.estimated_energy_j)
+    });
+    match (out.is_empty(), first_error) {
+        (true, Some(e)) => Err(e),
+        (true, None) => Err(RefineError::Infeasible("no candidate hover plan".into())),
+        _ => Ok(out),
+    }
+}
+
+/// Hover-point selection of the proposed method (Section III) on a scenario: [`select`] with
+/// the scenario's current.
+pub fn plan_hover(scenario: &Scenario, options: &HoverOptions) -> Result<HoverPlan, RefineError> {
+    select(scenario, &scenario.current, options)
+}
+
+/// The candidate of least P3 estimate χ_Δ (hover selection alone; the full planner compares
+/// the candidates' complete plans instead, see [`crate::mission::plan`]).
+pub fn select(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+) -> Result<HoverPlan, RefineError> {
+    let list = candidates(scenario, current, options)?;
+    Ok(list
+        .into_iter()
+        .min_by(|a, b| {
+            a.hover
+                .estimated_energy_j
+                .total_cmp(&b.hover.estimated_energy_j)
+        })
+        .map(|c| {
+            let mut hover = c.hover;
+            hover.order = hover.order.with_bound();
+            hover
+        })
+        .expect("candidates returns at least one"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hover::plan::{check_hover_plan, slots};
+    use models::channel::at_altitude;
+    use models::signal::{distance, mrt_sensing_snr};
+    use nalgebra::Vector2;
+
+    fn plan(name: &str) -> (Scenario, HoverPlan) {
+        let s = scenarios::builtin(name).unwrap().scenario;
+        let h = plan_hover(&s, &HoverOptions::default()).unwrap();
+        (s, h)
+    }
+
+    #[test]
+    fn builtin_hover_plans_satisfy_their_constraints() {
+        for name in ["paper-default", "wave3", "wave-3", "gs5", "pmax15", "k32"] {
+            let (s, h) = plan(name);
+            let bad = check_hover_plan(&s, &h);
+            assert!(bad.is_empty(), "{name}: {bad:?}");
+            assert!(h.points.len() >= s.targets.len().div_ceil(s.params.z_max));
+            eprintln!(
+                "{name}: E={} slots={} energy={:.1} kJ iters={} {:?} ms={:?}",
+                h.points.len(),
+                h.total_slots(),
+                h.estimated_energy_j / 1e3,
+                h.refine.iterations,
+                h.refine.stop,
+                h.timing_ms
+            );
+        }
+    }
+
+    #[test]
+    fn the_objective_never_increases_across_sca_iterations() {
+        for name in ["paper-default", "wave-3", "k56"] {
+            let (_, h) = plan(name);
+            let hist = &h.refine.objective_history;
+            assert!(hist.len() >= 2, "{name}: at least one step");
+            for w in hist.windows(2) {
+                assert!(w[1] <= w[0] + 1e-9 * w[0], "{name}: {hist:?}");
+            }
+            assert!(
+                hist.last().unwrap() < &hist[0],
+                "{name}: refinement improves on the start"
+            );
+        }
+    }
+
+    #[test]
+    fn a_single_target_hovers_ceil_of_total_over_per_slot_snr() {
+        for (target, beta) in [
+            ([150.0, 150.0], 11.79),
+            ([40.0, 260.0], 11.79),
+            ([90.0, 200.0], 14.8),
+        ] {
+            let mut s = scenarios::builtin("paper-default").unwrap().scenario;
+            s.targets = vec![Vector2::new(target[0], target[1])];
+            s.params.beta_dbm = beta;
+            let h = plan_hover(&s, &HoverOptions::default()).unwrap();
+            assert!(check_hover_plan(&s, &h).is_empty());
+            assert_eq!(h.points.len(), 1);
+            let hp = &h.points[0];
+            let d = distance(&at_altitude(&s.params, &hp.position), &s.targets[0]);
+            let gamma = mrt_sensing_snr(&s.params, s.params.p_sense, d);
+            let want = (s.params.gamma_s_total() / gamma).ceil().max(1.0) as usize;
+            // P3 may hover longer than sensing needs (to let the USV sail during the hover);
+            // then its time, rounded up to whole slots, decides.
+            let p3 = slots(h.refined.hover_time[0], s.params.slot);
+            assert_eq!(
+                hp.hover_slots,
+                want.max(p3),
+                "target {target:?}, beta {beta}: γ = {gamma}, P3 {} s",
+                h.refined.hover_time[0]
+            );
+        }
+    }
+}
