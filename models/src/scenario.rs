@@ -40,13 +40,13 @@ pub struct Scenario {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerChoices {
-    /// Give P3 the hover lengths that P6 will need at its start (probed with the stages' P6)
-    /// instead of its own sensing-time model alone. P3's model (A.II) ignores the beams'
-    /// interference, so P6 often lengthens its hovers afterwards; planned with the longer
-    /// hovers, P3 times the legs and places the USV for them. Measured on 11 `paper-default`
-    /// layouts: 3.2% less energy in sum (0.9-2.5 kJ each), P3's estimate within 1.5% of the
-    /// plan, for about twice the planning time (`paper-default`: 0.19 s against 0.09 s on two
-    /// cores; P3 takes more SCA iterations, and near-tied candidates are planned in full).
+    /// Also refine clusterings of several targets per hover point with the hover lengths that
+    /// P6 will need at P3's start (probed with the stages' P6), and plan the baselines so. P3's
+    /// model (A.II) ignores the beams' interference, so P6 often lengthens its hovers
+    /// afterwards; planned with the longer hovers, P3 times the legs and places the USV for
+    /// them. The proposed method's search always does this for one hover point per target
+    /// (where it won on every measured layout); the choice widens the search to the clusters,
+    /// for more planning time, and never plans dearer.
     pub probed_hover_lengths: bool,
 }
 

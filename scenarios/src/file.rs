@@ -22,7 +22,7 @@
 //! scale = 1.2                   # amplitude factor; also shift = [dx, dy], gust_amplitude,
 //!                               # gust_period, gust_direction_deg, noise, seed
 //! [planner]                     # optional: choices beyond the paper's method
-//! probed_hover_lengths = true   # P3 plans the hover lengths P6 will need (models::PlannerChoices)
+//! probed_hover_lengths = true   # P3 plans the hover lengths P6 needs for clusters too (models::PlannerChoices)
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables

@@ -158,8 +158,8 @@ pub struct ScenarioArgs {
     /// Output folder [default: out/<scenario>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Plan with the scenario choice `[planner] probed_hover_lengths = true`: P3 plans the hover
-    /// lengths P6 will need (lower energy, about twice the planning time; see the README).
+    /// Plan with the scenario choice `[planner] probed_hover_lengths = true`: P3 also plans the
+    /// hover lengths P6 will need for clusters, and for the baselines (see the README).
     #[arg(long)]
     pub probed_hover_lengths: bool,
 }

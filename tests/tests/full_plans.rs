@@ -143,29 +143,27 @@ fn plan_json_round_trips_and_reverifies() {
 }
 
 #[test]
-fn probed_hover_lengths_plan_cheaper_and_p3_predicts_the_plan() {
-    // The `[planner] probed_hover_lengths` choice: P3 plans the hover lengths P6 needs.
+fn p3_with_p6s_hover_lengths_is_searched_by_default_and_predicts_the_plan() {
+    // The search refines one hover per target with the hover lengths P6 needs at P3's start;
+    // on paper-default that candidate wins and the stages add (almost) nothing to P3's plan.
     let (s, m) = get("paper-default");
+    let total = m.plan.energy_kj.total;
+    let estimate = m.hover.estimated_energy_j / 1e3;
+    assert!(
+        (estimate - total).abs() < 0.01 * total,
+        "P3 {estimate} kJ, plan {total} kJ"
+    );
+    let added: usize = m.stages.iter().map(|r| r.extra_hover_slots).sum();
+    assert!(added <= 1, "{added} hover slots added by the stages");
+    // `[planner] probed_hover_lengths` adds the same for clusters: a larger search, never a
+    // dearer plan.
     let mut probed = s.clone();
     probed.planner.probed_hover_lengths = true;
     let p = planner::plan(&probed).unwrap();
-    let r = verify(&probed, &p.plan);
-    assert!(r.margins.iter().all(|m| m.ok()), "{:?}", r.margins);
-    let (default_kj, probed_kj) = (m.plan.energy_kj.total, p.plan.energy_kj.total);
+    assert!(verify(&probed, &p.plan).ok());
     assert!(
-        probed_kj < default_kj * 0.99,
-        "{probed_kj} kJ against {default_kj} kJ"
-    );
-    // The stages add (almost) no hover slots to P3's plan, so its estimate holds.
-    let estimate = p.hover.estimated_energy_j / 1e3;
-    assert!(
-        (estimate - probed_kj).abs() < 0.01 * probed_kj,
-        "P3 {estimate} kJ, plan {probed_kj} kJ"
-    );
-    let added: usize = p.stages.iter().map(|r| r.extra_hover_slots).sum();
-    let added_default: usize = m.stages.iter().map(|r| r.extra_hover_slots).sum();
-    assert!(
-        added < added_default,
-        "{added} vs {added_default} slots added"
+        p.plan.energy_kj.total <= total * (1.0 + 1e-9),
+        "{} kJ against {total} kJ",
+        p.plan.energy_kj.total
     );
 }

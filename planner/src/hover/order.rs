@@ -33,7 +33,14 @@ pub struct OrderOptions {
     /// the local search on large instances; candidates that may be discarded skip it, see
     /// [`Order::with_bound`]).
     pub bound: bool,
+    /// A quick order for screening ([`QUICK_ABOVE`]): above that many centroids, the local
+    /// search with [`super::order_search::QUICK_KICKS`] kicks instead of Held-Karp or the full
+    /// search.
+    pub quick: bool,
 }
+
+/// Centroids above which a quick order ([`OrderOptions::quick`]) skips Held-Karp.
+pub const QUICK_ABOVE: usize = 10;
 
 impl Default for OrderOptions {
     fn default() -> Self {
@@ -41,6 +48,7 @@ impl Default for OrderOptions {
             water_resolution: 10.0,
             usv_weight: 1.0,
             bound: true,
+            quick: false,
         }
     }
 }
@@ -172,7 +180,12 @@ pub fn order(
     nodes.extend_from_slice(centroids);
     nodes.push(*end);
     let cost = cost_matrix(params, current, &nodes, options);
-    let (sequence, method) = if centroids.len() <= HELD_KARP_MAX {
+    let (sequence, method) = if options.quick && centroids.len() > QUICK_ABOVE {
+        (
+            super::order_search::search_kicked(&cost, super::order_search::QUICK_KICKS),
+            OrderMethod::LocalSearch,
+        )
+    } else if centroids.len() <= HELD_KARP_MAX {
         (held_karp(&cost), OrderMethod::HeldKarp)
     } else {
         (super::order_search::search(&cost), OrderMethod::LocalSearch)

@@ -268,6 +268,9 @@ impl Rng {
     }
 }
 
+/// Kicks of a quick search ([`search_kicked`]), for screening many clusterings.
+pub const QUICK_KICKS: usize = 20;
+
 /// Kicks tried for a path of `n` nodes.
 fn kicks(n: usize) -> usize {
     (10 * n).clamp(100, 2000)
@@ -301,8 +304,17 @@ pub fn search(cost: &[Vec<f64>]) -> Vec<usize> {
     search_from(cost, nearest_neighbour(cost))
 }
 
+/// [`search`] with `kicks` kicks instead of the size's default.
+pub fn search_kicked(cost: &[Vec<f64>], kicks: usize) -> Vec<usize> {
+    run(cost, nearest_neighbour(cost), kicks)
+}
+
 /// [`search`] started from `start` (a path from node 0 to node `n − 1` through every node).
 pub fn search_from(cost: &[Vec<f64>], start: Vec<usize>) -> Vec<usize> {
+    run(cost, start, kicks(cost.len()))
+}
+
+fn run(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize) -> Vec<usize> {
     let n = cost.len();
     if n <= 3 {
         return start;
@@ -321,7 +333,7 @@ pub fn search_from(cost: &[Vec<f64>], start: Vec<usize>) -> Vec<usize> {
     let mut rng = Rng(0x5EED ^ n as u64);
     // Short segments: a local perturbation that the search can repair or improve.
     let span = (inner / 3).clamp(1, 30);
-    for _ in 0..kicks(n) {
+    for _ in 0..kicks {
         let i = 1 + rng.below(inner - 1);
         let a = 1 + rng.below(span);
         let b = 1 + rng.below(span);

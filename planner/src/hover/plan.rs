@@ -53,6 +53,8 @@ pub struct Prepared {
     warm: Option<Refined>,
     /// Least hover times (s), or empty.
     min_hover: Vec<f64>,
+    /// Sensing time (s) per hover point at its start (timeconstraint).
+    sensing: Vec<f64>,
     t0: Instant,
     t1: Instant,
     t2: Instant,
@@ -75,6 +77,13 @@ impl Prepared {
     pub fn within(mut self, radius: f64) -> Self {
         self.radius = Some(radius);
         self
+    }
+
+    /// A rough energy (J) of the plan, before P3's start: the order's cost (eq. (cost), flying
+    /// between the starts) plus every hover's sensing time, at least a slot, at hover power.
+    pub fn rough_energy(&self, p: &models::Params) -> f64 {
+        let hover: f64 = self.sensing.iter().map(|t| t.max(p.slot)).sum();
+        self.ord.cost_total + hover * p.hover_power()
     }
 
     /// The same candidate with P3 started at `x` (a solution of the held candidate: feasible
@@ -360,6 +369,7 @@ pub fn prepare_ordered(
         radius: None,
         warm: None,
         min_hover: Vec::new(),
+        sensing: Vec::new(),
         t0,
         t1,
         t2,
@@ -372,6 +382,7 @@ pub fn prepare_ordered(
             .collect()
     };
     prepared.standoff = standoff_radii(scenario, &prepared, &prepared.start_hover, &times);
+    prepared.sensing = times;
     prepared
 }
 

@@ -12,13 +12,17 @@
 //!    count `E` and every capacity up to Z, and one hover point per target. A tighter
 //!    requirement (a smaller Z, a shorter reach) gives a subset of the family, so every start of
 //!    a tighter setting is also a start of a looser one.
-//! 2. **Screen.** Each clustering in its Bi-TSPN order ([`super::order_search`] above 16
-//!    nodes), held at its centroids, at P3's starting point with golden-section timed legs
+//! 2. **Screen.** Each clustering in a quick Bi-TSPN order ([`super::order::OrderOptions::quick`]),
+//!    held at its centroids, at P3's starting point with golden-section timed legs
 //!    ([`super::plan::start_plan`]); those within [`START_MARGIN`] of the least start get the
 //!    hover slots a P6 probe ([`super::probe`]) adds at it: a cheap estimate of the plan.
 //! 3. **Refine.** One hover point per target always, and up to [`MAX_REFINED`] clusterings of
 //!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, are refined by P3
-//!    ([`jobs_for`] says how).
+//!    ([`jobs_for`] says how), each in its full Bi-TSPN order (Held-Karp up to 16 hover points,
+//!    [`super::order_search`] above). Where fewer pass the probe, the rest are filled with clusterings
+//!    whose probe failed at the start and whose start is within [`SCREEN_MARGIN`] of the least
+//!    (P3 and P5 move the USV from where the probe saw it: measured on the horizontal array,
+//!    where no cluster's probe passed at Γ_c = 12 and clusters won at Γ_c = 13).
 //!
 //! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
 //! slots the probe adds at P3's solution, plans them in that order, skips or abandons each
@@ -28,7 +32,7 @@
 
 use super::cluster::{Clustering, family};
 use super::order::Order;
-use super::plan::{HoverOptions, finish, order_of, prepare_ordered, start_plan};
+use super::plan::{HoverOptions, Prepared, finish, order_of, prepare_ordered, start_plan};
 use super::points::HoverPlan;
 use super::probe::probe_extra_slots;
 use super::refine::RefineError;
@@ -44,6 +48,10 @@ pub const NEAR_ABOVE: f64 = 15.0;
 /// Structures whose P3 starting point alone (no probe) is more than this fraction above the
 /// least are not probed.
 pub const START_MARGIN: f64 = 0.15;
+
+/// Clusterings screened at P3's start: the least by [`Prepared::rough_energy`] (with one
+/// hover point per target always).
+pub const PRE_SCREENED: usize = 40;
 
 /// Clusterings whose screen is within this fraction of the least are refined by P3.
 pub const SCREEN_MARGIN: f64 = 0.04;
@@ -142,7 +150,10 @@ struct Job {
 /// (Measured on `paper-default` and its generator's layouts: free hover points and clusters
 /// planned with the lengths P6 needs at P3's start never won; P6's lengths at the start are
 /// pessimistic for clusters, whose USV P3 then moves, and exact for one target above.)
-fn jobs_for(i: usize, singles: bool) -> Vec<Job> {
+///
+/// With `[planner] probed_hover_lengths` (`all_probed`), clusterings of several targets are
+/// also refined with P6's hover lengths.
+fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
     let s = |usv_weight: f64, shape: Shape| Structure {
         clustering: i,
         usv_weight,
@@ -150,7 +161,11 @@ fn jobs_for(i: usize, singles: bool) -> Vec<Job> {
     };
     let job = |structure: Structure, probed: bool| Job { structure, probed };
     if !singles {
-        return vec![job(s(1.0, Shape::Held), false)];
+        let mut jobs = vec![job(s(1.0, Shape::Held), false)];
+        if all_probed {
+            jobs.push(job(s(1.0, Shape::Held), true));
+        }
+        return jobs;
     }
     vec![
         job(s(1.0, Shape::Held), false),
@@ -174,12 +189,13 @@ pub fn candidates(
     // Orders, once per clustering and weight: the Bi-TSPN order of every clustering (the
     // screen's), the UAV-energy order where a refined structure asks for it (below).
     let bi = *options;
-    let orders: Vec<Order> = family
+    let quick: Vec<Order> = family
         .par_iter()
         .with_max_len(1)
         .map(|c| {
             let mut o = bi;
             o.order.bound = false;
+            o.order.quick = true;
             order_of(scenario, current, &o, c)
         })
         .collect();
@@ -191,23 +207,45 @@ pub fn candidates(
         usv_weight: 1.0,
         shape: Shape::Held,
     };
-    let starts: Vec<Option<HoverPlan>> = (0..family.len())
+    let prepared: Vec<Prepared> = (0..family.len())
         .into_par_iter()
         .with_max_len(1)
         .map(|i| {
             let o = held.options(options);
-            let pr = prepare_ordered(
+            prepare_ordered(
                 scenario,
                 current,
                 &o,
                 family[i].clone(),
-                orders[i].clone(),
+                quick[i].clone(),
                 false,
                 t0,
                 t1,
             )
-            .held();
-            start_plan(scenario, current, &o, pr).ok()
+            .held()
+        })
+        .collect();
+    // The PRE_SCREENED clusterings of least rough energy (and one hover per target) get a start.
+    let mut rough: Vec<(usize, f64)> = prepared
+        .iter()
+        .map(|pr| pr.rough_energy(p))
+        .enumerate()
+        .collect();
+    rough.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let mut screened = vec![false; family.len()];
+    for r in rough.iter().take(PRE_SCREENED) {
+        screened[r.0] = true;
+    }
+    screened[family.len() - 1] = true;
+    let starts: Vec<Option<HoverPlan>> = prepared
+        .into_par_iter()
+        .with_max_len(1)
+        .zip(screened.par_iter())
+        .map(|(pr, &screened)| {
+            if !screened {
+                return None;
+            }
+            start_plan(scenario, current, &held.options(options), pr).ok()
         })
         .collect();
     let least_start = starts
@@ -244,10 +282,33 @@ pub fn candidates(
         .map(|r| r.0)
         .take(MAX_REFINED)
         .collect();
+    // Clusterings whose probe fails at the start (P3 then moves the USV, and P5 moves it
+    // again), by their start, where fewer pass.
+    let mut unprobed: Vec<(usize, f64)> = (0..singles)
+        .filter(|&i| screens[i].is_none())
+        .filter_map(|i| starts[i].as_ref().map(|h| (i, h.estimated_energy_j)))
+        .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
+        .collect();
+    unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let room = MAX_REFINED.saturating_sub(chosen.len());
+    chosen.extend(unprobed.iter().take(room).map(|r| r.0));
     chosen.insert(0, singles);
+    // The refined clusterings' Bi-TSPN orders in full (Held-Karp up to 16 hover points).
+    let full: Vec<Order> = chosen
+        .par_iter()
+        .with_max_len(1)
+        .map(|&i| {
+            let mut o = bi;
+            o.order.bound = false;
+            order_of(scenario, current, &o, &family[i])
+        })
+        .collect();
     let jobs: Vec<Job> = chosen
         .iter()
-        .flat_map(|&i| jobs_for(i, family[i].clusters.len() == k))
+        .flat_map(|&i| {
+            let singles = family[i].clusters.len() == k;
+            jobs_for(i, singles, scenario.planner.probed_hover_lengths)
+        })
         .collect();
     let priority: Vec<usize> = (0..jobs.len()).collect();
     type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
@@ -255,7 +316,8 @@ pub fn candidates(
         let s = job.structure;
         let o = s.options(options);
         let ord = if s.usv_weight == bi.order.usv_weight {
-            orders[s.clustering].clone()
+            let at = chosen.iter().position(|&i| i == s.clustering);
+            full[at.expect("jobs are of chosen clusterings")].clone()
         } else {
             order_of(scenario, current, &o, &family[s.clustering])
         };
