@@ -21,10 +21,13 @@ pub struct JobResult {
     pub summary: RunSummary,
     /// Files written.
     pub files: Vec<PathBuf>,
+    /// Notes for the user (stderr), such as [`crate::NO_RECORDING`].
+    pub notes: Vec<&'static str>,
 }
 
 /// Plans `def`, flies the plan and writes `plan.json`, `slots.csv`, `summary.json`, the
-/// recording and the plots into `out`.
+/// recording (unless `--no-recording`, or built without the `recording` feature: then a note
+/// says so) and the plots into `out`.
 pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult, String> {
     let s = &def.scenario;
     let mission = planner::plan(s).map_err(|e| e.to_string())?;
@@ -66,11 +69,17 @@ pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult
     value["stages"] = serde_json::to_value(&mission.stages).map_err(|e| e.to_string())?;
     write_json(&path, &value).map_err(e)?;
     files.push(path);
+    #[cfg(feature = "recording")]
     if !args.no_recording {
         let path = out.join("recording.rrd");
         crate::record::write_recording(&path, s, &mission.plan, &records)?;
         files.push(path);
     }
+    let notes = if args.no_recording || crate::RECORDING {
+        Vec::new()
+    } else {
+        vec![crate::NO_RECORDING]
+    };
     let path = out.join("trajectory.svg");
     let tracks = crate::plots::plan_tracks(s, &mission.plan, Some(&records));
     crate::plots::top_view(
@@ -94,6 +103,7 @@ pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult
         records,
         summary,
         files,
+        notes,
     })
 }
 

@@ -1,5 +1,10 @@
-//! The co-simulator: command line, scenario loading and summaries. The physics world, the
-//! in-loop replanner and the recordings arrive with the planner (see the README's status).
+//! The co-simulator: command line, scenario loading, the physics world with the in-loop
+//! replanner, accounting, outputs, plots, sweeps and Monte Carlo studies.
+//!
+//! Cargo feature `recording` (on by default): the rerun recording `recording.rrd`
+//! ([`record`]). Built without it (`--no-default-features`, a much shorter first build),
+//! everything else is the same and `sim run` notes once that it skipped the recording
+//! ([`NO_RECORDING`]).
 
 pub mod cli;
 pub mod compare;
@@ -7,6 +12,7 @@ pub mod job;
 pub mod monte_carlo;
 pub mod output;
 pub mod plots;
+#[cfg(feature = "recording")]
 pub mod record;
 pub mod report;
 pub mod run;
@@ -15,6 +21,15 @@ pub mod sweep;
 pub mod world;
 
 use cli::ScenarioArgs;
+
+/// Whether this build writes recordings (the `recording` cargo feature).
+pub const RECORDING: bool = cfg!(feature = "recording");
+
+/// What `sim run` says, once, when a build without the `recording` feature is asked for a
+/// recording (as `run` is unless given `--no-recording`).
+pub const NO_RECORDING: &str = "recording.rrd skipped: this sim was built without the \
+     `recording` feature (rebuild with default features to write it; --no-recording silences \
+     this note)";
 use scenarios::{Definition, LoadError};
 use std::path::PathBuf;
 

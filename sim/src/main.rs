@@ -48,6 +48,9 @@ fn run(args: &RunArgs) -> ExitCode {
     match sim::job::run_job(&def, &out, args) {
         Ok(result) => {
             print!("{}", sim::job::run_table(&result));
+            for note in &result.notes {
+                eprintln!("note: {note}");
+            }
             if result.verify.ok() {
                 ExitCode::SUCCESS
             } else {

@@ -2,10 +2,14 @@
 //! obstacles, a grid of current arrows and the hover points; planned and realized UAV and USV
 //! paths; the UAV-USV link coloured by its rate margin; time series of powers, rate, sensing
 //! SINRs and cumulative energies.
+//!
+//! Compiled with the `recording` cargo feature of `sim` (on by default): the rerun SDK is most of
+//! a first build, and a user who only plans does not need it.
 
 use crate::run::SlotRecord;
 use models::{CurrentField, Scenario};
 use planner::plan::Plan;
+use std::collections::BTreeSet;
 use std::path::Path;
 
 /// Writes the recording to `path` (through a temporary file, renamed when complete).
@@ -238,4 +242,24 @@ fn log_all(
     rec.flush_blocking().map_err(|e| e.to_string())?;
     drop(rec);
     Ok(())
+}
+
+/// Reads a recording file back with rerun's own decoder and returns the entity paths of its
+/// data (`/world/targets`, `/plots/rate`, ...): what a viewer would list. The tests check the
+/// recordings with it; it needs no more of the SDK than writing does.
+pub fn read_entity_paths(path: &Path) -> Result<BTreeSet<String>, String> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    use rerun::log::{Chunk, LogMsg};
+    let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let bad =
+        |e: &dyn std::fmt::Display| format!("{}: not a readable recording: {e}", path.display());
+    let decoder = DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| bad(&e))?;
+    let mut out = BTreeSet::new();
+    for msg in decoder {
+        if let LogMsg::ArrowMsg(_, arrow) = msg.map_err(|e| bad(&e))? {
+            let chunk = Chunk::from_arrow_msg(&arrow).map_err(|e| bad(&e))?;
+            out.insert(chunk.entity_path().to_string());
+        }
+    }
+    Ok(out)
 }

@@ -2,7 +2,6 @@
 //! and the recording read back with rerun's own decoder.
 
 use sim::run::{RunOptions, simulate, slots_csv};
-use std::collections::BTreeSet;
 
 fn wave3() -> models::Scenario {
     scenarios::builtin("wave3").unwrap().scenario
@@ -92,48 +91,10 @@ fn the_same_scenario_gives_byte_identical_slots_csv() {
     assert!(a.lines().count() > 100);
 }
 
-fn entity_paths(path: &std::path::Path) -> BTreeSet<String> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    use rerun::log::{Chunk, LogMsg};
-    let reader = std::io::BufReader::new(std::fs::File::open(path).unwrap());
-    let mut out = BTreeSet::new();
-    for msg in DecoderApp::decode_eager(reader).unwrap() {
-        if let LogMsg::ArrowMsg(_, arrow) = msg.unwrap() {
-            out.insert(
-                Chunk::from_arrow_msg(&arrow)
-                    .unwrap()
-                    .entity_path()
-                    .to_string(),
-            );
-        }
-    }
-    out
-}
-
-#[test]
-fn the_main_job_writes_every_output_and_the_recording_decodes() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("w3");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_sim"))
-        .args(["--scenario", "wave3", "--out", out.to_str().unwrap()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    for f in [
-        "plan.json",
-        "slots.csv",
-        "summary.json",
-        "recording.rrd",
-        "trajectory.svg",
-        "energy.svg",
-    ] {
-        assert!(out.join(f).is_file(), "{f} missing");
-    }
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert!(summary["planned_total_kj"].as_f64().unwrap() > 0.0);
-    assert!(summary["realized_total_kj"].as_f64().unwrap() > 0.0);
-    let entities = entity_paths(&out.join("recording.rrd"));
+/// Checks a recording for the scene, both paths of both vehicles, the link and every series.
+#[cfg(feature = "recording")]
+fn the_recording_holds_the_scene_and_the_series(path: &std::path::Path) {
+    let entities = sim::record::read_entity_paths(path).unwrap();
     for e in [
         "/world/targets",
         "/world/obstacles",
@@ -156,9 +117,47 @@ fn the_main_job_writes_every_output_and_the_recording_decodes() {
         );
     }
     assert!(entities.iter().any(|e| e.starts_with("/plots/snr/")));
-    // Open loop, without a recording.
+}
+
+#[test]
+fn the_main_job_writes_every_output_and_the_recording_decodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w3");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_sim"))
+        .args(["--scenario", "wave3", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    for f in [
+        "plan.json",
+        "slots.csv",
+        "summary.json",
+        "trajectory.svg",
+        "energy.svg",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["planned_total_kj"].as_f64().unwrap() > 0.0);
+    assert!(summary["realized_total_kj"].as_f64().unwrap() > 0.0);
+    let stderr = String::from_utf8(run.stderr).unwrap();
+    let notes = stderr.matches("`recording` feature").count();
+    #[cfg(feature = "recording")]
+    {
+        the_recording_holds_the_scene_and_the_series(&out.join("recording.rrd"));
+        assert_eq!(notes, 0, "{stderr}");
+    }
+    // Built without the feature: the same outputs but the recording, and one note that says why.
+    #[cfg(not(feature = "recording"))]
+    {
+        assert!(!out.join("recording.rrd").exists());
+        assert_eq!(notes, 1, "{stderr}");
+        assert!(stderr.contains("note: recording.rrd skipped"), "{stderr}");
+    }
+    // Open loop, without a recording: no note either way.
     let out2 = dir.path().join("open");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_sim"))
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_sim"))
         .args([
             "run",
             "--scenario",
@@ -168,8 +167,11 @@ fn the_main_job_writes_every_output_and_the_recording_decodes() {
             "--out",
             out2.to_str().unwrap(),
         ])
-        .status()
+        .output()
         .unwrap();
-    assert!(status.success());
+    assert!(run.status.success());
     assert!(!out2.join("recording.rrd").exists());
+    assert!(out2.join("summary.json").is_file());
+    let stderr = String::from_utf8(run.stderr).unwrap();
+    assert!(!stderr.contains("recording"), "{stderr}");
 }
