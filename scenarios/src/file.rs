@@ -98,8 +98,8 @@ struct RawObstacle {
     radius: Option<f64>,
 }
 
-/// Largest target count a generator accepts.
-pub const MAX_TARGETS: usize = 10_000;
+/// Largest target count, explicit or generated (see [`crate::bounds`]).
+pub use crate::bounds::MAX_TARGETS;
 
 /// Turns a toml error into one line: `line:col: message`.
 fn toml_message(text: Option<&str>, e: &toml::de::Error) -> String {
@@ -278,6 +278,7 @@ fn build(raw: RawScenario, file: &str) -> Result<Definition, LoadError> {
         planner: raw.planner,
     };
     scenario.validate().map_err(|e| invalid(e.to_string()))?;
+    crate::bounds::check(&scenario).map_err(invalid)?;
     raw.monte_carlo.validate().map_err(invalid)?;
     Ok(Definition {
         scenario,
@@ -306,9 +307,7 @@ fn layout(t: RawTargets) -> Result<TargetLayout, String> {
         |field: &str| format!("targets.{field} is missing (required with kind = \"{kind}\")");
     let count = |c: Option<usize>| -> Result<usize, String> {
         let c = c.ok_or_else(|| need("count"))?;
-        if !(1..=MAX_TARGETS).contains(&c) {
-            return Err(format!("targets.count = {c}: must be in 1..={MAX_TARGETS}"));
-        }
+        crate::bounds::check_count("targets.count", c)?;
         Ok(c)
     };
     let point = |field: &str, p: Option<[f64; 2]>| -> Result<Vector2<f64>, String> {
@@ -319,6 +318,7 @@ fn layout(t: RawTargets) -> Result<TargetLayout, String> {
                 p[0], p[1]
             ));
         }
+        crate::bounds::check_point(&format!("targets.{field}"), &vec2(p))?;
         Ok(vec2(p))
     };
     match kind {
@@ -330,6 +330,12 @@ fn layout(t: RawTargets) -> Result<TargetLayout, String> {
             unused("max", t.max.is_some())?;
             unused("seed", t.seed.is_some())?;
             let positions = t.positions.ok_or_else(|| need("positions"))?;
+            if positions.len() > MAX_TARGETS {
+                return Err(format!(
+                    "targets.positions: {} given, at most {MAX_TARGETS} allowed",
+                    positions.len()
+                ));
+            }
             Ok(TargetLayout::Positions {
                 positions: positions.into_iter().map(vec2).collect(),
             })
@@ -346,6 +352,7 @@ fn layout(t: RawTargets) -> Result<TargetLayout, String> {
                     "targets.sigma = {sigma}: must be a finite number >= 0 m"
                 ));
             }
+            crate::bounds::check_length("targets.sigma", sigma)?;
             Ok(TargetLayout::Gaussian {
                 count,
                 center,

@@ -249,3 +249,189 @@ fn the_planner_table_sets_its_choices_and_rejects_unknown_keys() {
         &["probed_hover_lengths"],
     );
 }
+
+// The model's range (`scenarios::bounds`): one test per bad scale input, each refused at load
+// with the field named, and what plans today stays accepted.
+
+#[test]
+fn coordinates_beyond_10_km_are_refused() {
+    // A plausible unit typo: the whole layout in 1e12 m.
+    rejects(
+        &GOOD
+            .replace("end = [300.0, 300.0]", "end = [3e12, 3e12]")
+            .replace(
+                "[50.0, 60.0], [120.0, 140.0]",
+                "[5e11, 6e11], [1.2e12, 1.4e12]",
+            )
+            .replace("center = [150.0, 100.0]", "center = [1.5e12, 1e12]"),
+        &["end = [3000000000000, 3000000000000]", "10000 m"],
+    );
+    rejects(
+        &GOOD.replace("start = [0.0, 0.0]", "start = [-10000.5, 0.0]"),
+        &["start", "10000 m"],
+    );
+    rejects(
+        &GOOD.replace("[120.0, 140.0]", "[120.0, 2e4]"),
+        &["targets[1]", "10000 m"],
+    );
+}
+
+#[test]
+fn an_obstacle_beyond_range_or_too_large_is_refused() {
+    rejects(
+        &GOOD.replace("center = [150.0, 100.0]", "center = [150.0, 1e5]"),
+        &["obstacles[0].center", "10000 m"],
+    );
+    rejects(
+        &GOOD.replace(
+            "center = [150.0, 100.0]\nradius = 10.0",
+            "center = [-10000.0, -10000.0]\nradius = 12000.0",
+        ),
+        &["obstacles[0].radius = 12000", "at most 10000 m"],
+    );
+}
+
+#[test]
+fn too_many_obstacles_are_refused() {
+    let many: String = (0..1001)
+        .map(|i| format!("[[obstacles]]\ncenter = [{}.0, -500.0]\nradius = 1.0\n", i))
+        .collect();
+    rejects(
+        &GOOD.replace(
+            "[[obstacles]]\ncenter = [150.0, 100.0]\nradius = 10.0\n",
+            &many,
+        ),
+        &["obstacles", "1001 given", "at most 1000"],
+    );
+}
+
+#[test]
+fn generators_beyond_range_are_refused_before_drawing() {
+    let gen_ = |body: &str| GOOD.replace("positions = [[50.0, 60.0], [120.0, 140.0]]", body);
+    rejects(
+        &gen_("kind = \"gaussian\"\ncount = 15\ncenter = [1.5e12, 1.5e12]\nsigma = 50.0"),
+        &["targets.center", "10000 m"],
+    );
+    rejects(
+        &gen_("kind = \"gaussian\"\ncount = 15\ncenter = [150.0, 150.0]\nsigma = 5e13"),
+        &["targets.sigma", "at most 10000 m"],
+    );
+    rejects(
+        &gen_("kind = \"uniform\"\ncount = 15\nmin = [0.0, 0.0]\nmax = [3e12, 3e12]"),
+        &["targets.max", "10000 m"],
+    );
+}
+
+#[test]
+fn too_many_targets_are_refused() {
+    let gen_ = |body: &str| GOOD.replace("positions = [[50.0, 60.0], [120.0, 140.0]]", body);
+    rejects(
+        &gen_("kind = \"uniform\"\ncount = 10001\nmin = [0.0, 0.0]\nmax = [2000.0, 2000.0]"),
+        &["targets.count = 10001", "1..=10000"],
+    );
+    let positions: Vec<String> = (0..10_001)
+        .map(|i| format!("[{}.0, {}.0]", i % 100, i / 100))
+        .collect();
+    rejects(
+        &gen_(&format!("positions = [{}]", positions.join(", "))),
+        &["targets.positions", "10001 given", "at most 10000"],
+    );
+}
+
+#[test]
+fn an_altitude_beyond_range_is_refused() {
+    rejects(
+        &GOOD.replace(
+            "[current]",
+            "[params]\naltitude = 2e4\nbeta_dbm = 80.0\nrho0_dbm = 80.0\n[current]",
+        ),
+        &["params.altitude = 20000", "at most 10000 m"],
+    );
+}
+
+#[test]
+fn a_slot_out_of_range_is_refused() {
+    rejects(
+        &GOOD.replace(
+            "[current]",
+            "[params]\nslot = 3600.0\npulse = 18.0\n[current]",
+        ),
+        &["params.slot = 3600", "[0.01, 10] s"],
+    );
+    rejects(
+        &GOOD.replace(
+            "[current]",
+            "[params]\nslot = 0.001\npulse = 0.000005\n[current]",
+        ),
+        &["params.slot = 0.001", "[0.01, 10] s"],
+    );
+}
+
+#[test]
+fn a_uav_faster_than_its_rotor_tips_is_refused() {
+    rejects(
+        &GOOD.replace("[current]", "[params]\nv_uav_max = 1e12\n[current]"),
+        &["params.v_uav_max", "below params.u_tip = 120"],
+    );
+}
+
+#[test]
+fn water_speeds_beyond_range_are_refused() {
+    rejects(
+        &GOOD.replace("[current]", "[params]\nv_usv_max = 1000.0\n[current]"),
+        &["params.v_usv_max = 1000", "at most 50 m/s"],
+    );
+    rejects(
+        &GOOD.replace("vw_max = 1.0", "vw_max = -300.0"),
+        &["current.vw_max = -300", "50 m/s"],
+    );
+}
+
+#[test]
+fn a_mission_longer_than_100000_slots_is_refused() {
+    // The USV crosses 25.5 km at 10 m/s in 0.02 s slots: at least 127 280 slots.
+    let text = GOOD
+        .replace("start = [0.0, 0.0]", "start = [-9000.0, -9000.0]")
+        .replace("end = [300.0, 300.0]", "end = [9000.0, 9000.0]")
+        .replace(
+            "[current]",
+            "[params]\nslot = 0.02\npulse = 0.0001\n[current]",
+        );
+    rejects(
+        &text,
+        &["params.slot = 0.02", "127280 slots", "100000 allowed"],
+    );
+    // The same in 0.05 s slots (50 912) is inside the range.
+    load(&text.replace(
+        "slot = 0.02\npulse = 0.0001",
+        "slot = 0.05\npulse = 0.00025",
+    ))
+    .unwrap();
+}
+
+#[test]
+fn what_plans_today_stays_inside_the_range() {
+    for d in scenarios::all_builtin().unwrap() {
+        scenarios::bounds::check(&d.scenario).unwrap();
+    }
+    // The eleven generated paper-default layouts of the comparison (seeds 1-11).
+    for seed in 1..=11 {
+        let text = format!("name = \"x\"\nextends = \"paper-default\"\n[targets]\nseed = {seed}\n");
+        assert_eq!(load(&text).unwrap().scenario.targets.len(), 15);
+    }
+    // 1000 targets over a 2 km square, and a layout at the corners of the range.
+    let big = GOOD.replace(
+        "positions = [[50.0, 60.0], [120.0, 140.0]]",
+        "kind = \"uniform\"\ncount = 1000\nmin = [0.0, 0.0]\nmax = [2000.0, 2000.0]\nseed = 1",
+    );
+    let big = load(&big).unwrap().scenario;
+    assert_eq!(big.targets.len(), 1000);
+    assert!(scenarios::bounds::slots_lower_bound(&big) >= 125.0);
+    load(
+        &GOOD
+            .replace("start = [0.0, 0.0]", "start = [-10000.0, -10000.0]")
+            .replace("end = [300.0, 300.0]", "end = [10000.0, 10000.0]")
+            .replace("[120.0, 140.0]", "[10000.0, -10000.0]"),
+    )
+    .unwrap();
+}
