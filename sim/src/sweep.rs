@@ -619,6 +619,12 @@ pub fn points(
             }
         }
     }
+    // A value that takes a scenario out of the model's range refuses the sweep, as the same
+    // value in a scenario file would be refused at load (issue 17).
+    for p in &out {
+        scenarios::bounds::check(&p.scenario)
+            .map_err(|e| bad(format!("value {}: {e}", fmt_value(p.x))))?;
+    }
     Ok(out)
 }
 

@@ -47,6 +47,59 @@ fn a_bad_file_exits_non_zero_with_a_one_line_reason() {
 }
 
 #[test]
+fn a_layout_in_1e12_m_is_refused_at_load_with_exit_code_2() {
+    // A unit typo: every position in 1e12 m. Refused before any planning (scenarios::bounds),
+    // naming the first field out of range.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("typo.toml");
+    std::fs::write(
+        &file,
+        "name = \"typo\"\nstart = [0.0, 0.0]\nend = [3e12, 3e12]\n[targets]\npositions = [[5e11, 6e11], [1.2e12, 1.4e12]]\n",
+    )
+    .unwrap();
+    for cmd in ["run", "plan"] {
+        let out = sim(&[cmd, "--scenario-file", file.to_str().unwrap(), "--out"]
+            .into_iter()
+            .chain([dir.path().join(cmd).to_str().unwrap()])
+            .collect::<Vec<_>>());
+        assert_eq!(out.status.code(), Some(2), "{cmd}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "one line: {err}");
+        assert!(
+            err.contains("typo.toml")
+                && err.contains("end = [3000000000000")
+                && err.contains("10000 m"),
+            "{err}"
+        );
+        assert!(!dir.path().join(cmd).exists(), "nothing written: {cmd}");
+    }
+}
+
+#[test]
+fn a_swept_value_beyond_the_range_is_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sim(&[
+        "sweep",
+        "sigma",
+        "--scenario",
+        "paper-default",
+        "--values",
+        "50,1e12",
+        "--seeds",
+        "1",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(
+        err.contains("value 1000000000000") && err.contains("targets[0]"),
+        "{err}"
+    );
+}
+
+#[test]
 fn an_unknown_scenario_names_the_available_ones() {
     let out = sim(&["--scenario", "wave4"]);
     assert_eq!(out.status.code(), Some(2));
