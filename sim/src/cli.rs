@@ -173,7 +173,8 @@ pub struct RunArgs {
     /// Fly the offline plan open loop (no in-loop replanning), for comparison.
     #[arg(long)]
     pub no_replan: bool,
-    /// Do not write `recording.rrd`.
+    /// Do not write `recording.rrd` (a sim built without the `recording` feature never writes
+    /// it, and says so unless given this flag).
     #[arg(long)]
     pub no_recording: bool,
     /// Physics substeps per slot.
