@@ -168,8 +168,8 @@ if ! have_slurm; then
 fi
 pass "$(slurmctld -V) and $(munged --version | cut -d' ' -f1) installed"
 
-# ---- sim, in the dev profile, exactly as `cargo test --workspace` builds it (its dev-dependencies
-# turn on features of shared crates, so a plain `cargo build -p sim` would rebuild rerun's stack)
+# ---- sim, in the dev profile, exactly as `cargo test --workspace` builds it (the same build as
+# `cargo build -p sim` since issue 19: .ci/run checks that the two share every dependency)
 log "cargo test --workspace --no-run (the dev-profile sim binary)"
 (cd "$repo" && cargo test --workspace --locked --no-run --quiet)
 sim="${CARGO_TARGET_DIR:-$repo/target}/debug/sim"
