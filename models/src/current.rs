@@ -4,6 +4,10 @@
 //! simulator may use a different "truth" field. The paper's wave-like field (Alvarez et al. 2004,
 //! Section VI; SPEC.md section 4) is [`Current::Wave`].
 
+use crate::fading::{
+    ChannelState, DEFAULT_CSI_NMSE_DB, DEFAULT_OUTAGE_PROBABILITY, DEFAULT_RICIAN_K_DB, LinkModel,
+    RicianFading, resolve_correlation, validate_link,
+};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -124,8 +128,10 @@ impl CurrentField for Current {
     }
 }
 
-/// How the true current differs from the planner's model (the scenario's `[truth]` table).
-/// The default is the model itself.
+/// How the simulated world differs from the planner's model (the scenario's `[truth]` table):
+/// the true current and, from `fading` on, the UAV-USV link's small-scale fading, what the
+/// in-loop replanner knows of it and the outage probability it designs for
+/// ([`crate::fading`]). The default is the model itself (no fading).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Truth {
@@ -141,8 +147,24 @@ pub struct Truth {
     pub gust_direction_deg: f64,
     /// Standard deviation (m/s, per axis) of a random flow, constant per 10 m cell and slot.
     pub noise: f64,
-    /// Seed of the random flow.
+    /// Seed of the random flow (and, mixed, of the link's fading and pilot noise).
     pub seed: u64,
+    /// Rician small-scale fading on the UAV-USV link; off, ι = 1 as when planning.
+    pub fading: bool,
+    /// K-factor of the fading (dB).
+    pub rician_k_db: f64,
+    /// Per-slot correlation of the fading's scattered part in [0, 1] (0: i.i.d. per slot);
+    /// [`crate::fading::DEFAULT_FADING_CORRELATION`] when neither this nor `coherence_time`
+    /// is given.
+    pub fading_correlation: Option<f64>,
+    /// Coherence time (s) instead of the correlation: `ρ = exp(−δ/T_c)`.
+    pub coherence_time: Option<f64>,
+    /// What the replanner knows of the link each slot: `none`, `delayed`, `estimated`.
+    pub channel_state: ChannelState,
+    /// NMSE of the pilot (least-squares) channel estimate (dB).
+    pub csi_nmse_db: f64,
+    /// Per-slot probability of the rate falling below Γ_c that the replanner designs for.
+    pub outage_probability: f64,
 }
 
 impl Default for Truth {
@@ -155,6 +177,13 @@ impl Default for Truth {
             gust_direction_deg: 0.0,
             noise: 0.0,
             seed: 0,
+            fading: false,
+            rician_k_db: DEFAULT_RICIAN_K_DB,
+            fading_correlation: None,
+            coherence_time: None,
+            channel_state: ChannelState::default(),
+            csi_nmse_db: DEFAULT_CSI_NMSE_DB,
+            outage_probability: DEFAULT_OUTAGE_PROBABILITY,
         }
     }
 }
@@ -193,7 +222,32 @@ impl Truth {
         if self.noise < 0.0 || self.gust_amplitude < 0.0 {
             return Err("truth.noise and truth.gust_amplitude must be >= 0 m/s".into());
         }
-        Ok(())
+        validate_link(
+            "truth",
+            self.rician_k_db,
+            self.fading_correlation,
+            self.coherence_time,
+            self.csi_nmse_db,
+            self.outage_probability,
+        )
+    }
+
+    /// The link's fading process and channel state for slots of `slot` seconds; `None` without
+    /// fading.
+    pub fn link(&self, slot: f64) -> Option<LinkModel> {
+        self.fading.then(|| LinkModel {
+            fading: RicianFading {
+                k_db: self.rician_k_db,
+                correlation: resolve_correlation(
+                    self.fading_correlation,
+                    self.coherence_time,
+                    slot,
+                ),
+            },
+            state: self.channel_state,
+            pilot_nmse: 10f64.powf(self.csi_nmse_db / 10.0),
+            outage: self.outage_probability,
+        })
     }
 }
 

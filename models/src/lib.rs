@@ -1,7 +1,8 @@
 //! The system model of the ISAC UAV-USV joint inspection paper (Section II), with the decisions
 //! of `SPEC.md`: parameters, the array response, communication and sensing channels, SNR and rate
 //! in flying and hovering mode, the distance thresholds `D_c` and `D_s`, UAV and USV power and
-//! energy, the water current, obstacles, and the [`Scenario`] type.
+//! energy, the water current, obstacles, the link's small-scale fading and what the replanner
+//! knows of it, and the [`Scenario`] type.
 //!
 //! Nothing here calls a solver. The planner, the verifier and the simulator all evaluate the
 //! model through these functions, so that they agree by construction.
@@ -9,6 +10,8 @@
 pub mod array;
 pub mod channel;
 pub mod current;
+pub mod fading;
+pub mod marcum;
 pub mod obstacle;
 pub mod params;
 pub mod scenario;
@@ -19,6 +22,7 @@ pub mod usv_energy;
 
 pub use array::CVector;
 pub use current::{Current, CurrentField, TrueCurrent, Truth};
+pub use fading::{ChannelState, LinkBelief, LinkModel, RicianFading};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
 pub use scenario::{PlannerChoices, Scenario, ScenarioError};
