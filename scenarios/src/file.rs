@@ -21,6 +21,10 @@
 //! [truth]                       # optional: how the simulator's current differs from the model
 //! scale = 1.2                   # amplitude factor; also shift = [dx, dy], gust_amplitude,
 //!                               # gust_period, gust_direction_deg, noise, seed
+//! fading = true                 # Rician fading on the link (models::fading); then rician_k_db,
+//!                               # fading_correlation or coherence_time, channel_state
+//!                               # ("none" | "delayed" | "estimated"), csi_nmse_db,
+//!                               # outage_probability (the same keys in [monte_carlo])
 //! [planner]                     # optional: choices beyond the paper's method
 //! probed_hover_lengths = true   # P3 plans the hover lengths P6 will need (models::PlannerChoices)
 //! ```

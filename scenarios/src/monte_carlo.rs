@@ -1,5 +1,9 @@
 //! The `[monte_carlo]` table of a scenario: the ranges a robustness study draws from.
 
+use models::fading::{
+    ChannelState, DEFAULT_CSI_NMSE_DB, DEFAULT_OUTAGE_PROBABILITY, DEFAULT_RICIAN_K_DB,
+    validate_link,
+};
 use serde::{Deserialize, Serialize};
 
 /// Ranges of the perturbations of a Monte Carlo run. Every value is drawn per run from its own
@@ -23,6 +27,18 @@ pub struct MonteCarloSpec {
     pub fading: bool,
     /// Rician K-factor of the link (dB).
     pub rician_k_db: f64,
+    /// Per-slot correlation of the fading's scattered part in [0, 1] (0: i.i.d. per slot);
+    /// [`models::fading::DEFAULT_FADING_CORRELATION`] when neither this nor `coherence_time`
+    /// is given.
+    pub fading_correlation: Option<f64>,
+    /// Coherence time (s) of the fading instead: `ρ = exp(−δ/T_c)`.
+    pub coherence_time: Option<f64>,
+    /// What the replanner knows of the link each slot: `none`, `delayed`, `estimated`.
+    pub channel_state: ChannelState,
+    /// NMSE of the pilot channel estimate (dB).
+    pub csi_nmse_db: f64,
+    /// Per-slot outage probability the replanner's beams are designed for.
+    pub outage_probability: f64,
     /// Lowest USV thrust limit as a fraction of nominal, ~ U(f, 1).
     pub thrust_fraction_min: f64,
 }
@@ -37,7 +53,12 @@ impl Default for MonteCarloSpec {
             current_noise: 0.05,
             position_noise: 0.3,
             fading: true,
-            rician_k_db: 15.0,
+            rician_k_db: DEFAULT_RICIAN_K_DB,
+            fading_correlation: None,
+            coherence_time: None,
+            channel_state: ChannelState::default(),
+            csi_nmse_db: DEFAULT_CSI_NMSE_DB,
+            outage_probability: DEFAULT_OUTAGE_PROBABILITY,
             thrust_fraction_min: 0.8,
         }
     }
@@ -54,8 +75,8 @@ impl MonteCarloSpec {
             current_noise: 0.0,
             position_noise: 0.0,
             fading: false,
-            rician_k_db: 15.0,
             thrust_fraction_min: 1.0,
+            ..Self::default()
         }
     }
 
@@ -74,12 +95,13 @@ impl MonteCarloSpec {
                 return Err(format!("monte_carlo.{f} = {v}: must be in [{lo}, {hi}]"));
             }
         }
-        let k = self.rician_k_db;
-        if !(k.is_finite() && (-30.0..=60.0).contains(&k)) {
-            return Err(format!(
-                "monte_carlo.rician_k_db = {k}: must be in [-30, 60] dB"
-            ));
-        }
-        Ok(())
+        validate_link(
+            "monte_carlo",
+            self.rician_k_db,
+            self.fading_correlation,
+            self.coherence_time,
+            self.csi_nmse_db,
+            self.outage_probability,
+        )
     }
 }

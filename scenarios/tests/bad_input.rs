@@ -249,3 +249,65 @@ fn the_planner_table_sets_its_choices_and_rejects_unknown_keys() {
         &["probed_hover_lengths"],
     );
 }
+
+#[test]
+fn the_link_keys_of_truth_and_monte_carlo_load_and_bad_values_are_named() {
+    use models::ChannelState;
+    let def = load(GOOD).unwrap();
+    assert!(!def.scenario.truth.fading, "no fading unless asked for");
+    assert_eq!(def.scenario.truth.channel_state, ChannelState::Estimated);
+    assert_eq!(def.monte_carlo.channel_state, ChannelState::Estimated);
+    let chosen = format!(
+        "{GOOD}\n[truth]\nfading = true\nrician_k_db = 10.0\ncoherence_time = 4.0\n\
+         channel_state = \"delayed\"\ncsi_nmse_db = -25.0\noutage_probability = 1e-3\n\
+         [monte_carlo]\nchannel_state = \"none\"\nfading_correlation = 0.0\n"
+    );
+    let def = load(&chosen).unwrap();
+    let link = def.scenario.truth.link(def.scenario.params.slot).unwrap();
+    assert_eq!(link.state, ChannelState::Delayed);
+    assert!((link.fading.correlation - (-0.25f64).exp()).abs() < 1e-15);
+    assert!((link.pilot_nmse - 10f64.powf(-2.5)).abs() < 1e-15);
+    assert_eq!(link.outage, 1e-3);
+    assert_eq!(def.monte_carlo.channel_state, ChannelState::None);
+    assert_eq!(def.monte_carlo.fading_correlation, Some(0.0));
+    for (table, line, needles) in [
+        (
+            "truth",
+            "channel_state = \"perfect\"",
+            vec!["perfect", "estimated"],
+        ),
+        ("monte_carlo", "channel_state = 3", vec!["channel_state"]),
+        (
+            "truth",
+            "fading_correlation = 1.5",
+            vec!["truth.fading_correlation = 1.5", "[0, 1]"],
+        ),
+        (
+            "monte_carlo",
+            "fading_correlation = 0.5\ncoherence_time = 2.0",
+            vec!["monte_carlo", "not both"],
+        ),
+        (
+            "truth",
+            "coherence_time = 0.0",
+            vec!["truth.coherence_time = 0", "> 0 s"],
+        ),
+        (
+            "truth",
+            "csi_nmse_db = nan",
+            vec!["truth.csi_nmse_db = NaN", "[-200, 30]"],
+        ),
+        (
+            "monte_carlo",
+            "outage_probability = 0.7",
+            vec!["monte_carlo.outage_probability = 0.7", "(0, 0.5)"],
+        ),
+        (
+            "truth",
+            "rician_k_db = 99.0",
+            vec!["truth.rician_k_db = 99", "[-30, 60]"],
+        ),
+    ] {
+        rejects(&format!("{GOOD}\n[{table}]\n{line}\n"), &needles);
+    }
+}
