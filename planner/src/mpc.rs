@@ -12,6 +12,28 @@
 //!
 //! A failed re-solve does not stop the simulation: the slot follows the offline plan and the
 //! command says so (a designed recovery, reported in `slots.csv` and `summary.json`).
+//!
+//! **Outage-bounded link.** The simulator hands every step a belief about the slot's
+//! small-scale fading ([`LinkBelief`], from the scenario's channel state). The communication
+//! beam and power are designed for the ε-quantile `x_ε` of the link's gain under that belief
+//! (ε = the scenario's `truth.outage_probability`), which bounds the probability of the rate
+//! falling below Γ_c in the slot by ε exactly ([`models::fading`]): P6 and the flying MRT
+//! power see the link's noise divided by `x_ε`. When `p_max` cannot cover that link together
+//! with the slot's sensing, the rule is, in order (each step tried only if the previous does not
+//! fit the budget; [`LinkDesign`] reports what was traded):
+//!
+//! 1. the position margin shrinks (0.5 dB to 0.05 dB, as without fading);
+//! 2. the sensing shares of targets that have later slots in the hover are scaled down (to 0.8,
+//!    0.6, 0.3, 0): the rescaling of the next slots makes them up, so nothing is lost yet;
+//! 3. the link's design outage probability is relaxed to 1e-3, 1e-2, 0.1, keeping the
+//!    shares of targets in their last slot (a share cut there is a target short for good,
+//!    while one slot at 1e-3 adds a thousandth of an expected outage slot);
+//! 4. every share, the last ones too, is scaled down (0.8, 0.5, 0) with the link at 0.1;
+//! 5. the link alone takes `p_max`, at whatever outage probability that gives;
+//! 6. as before, the least budget excess (reported as a power violation).
+//!
+//! While flying there is no sensing: the position margin goes first, then the link takes
+//! `p_max` at the outage probability it gives.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
@@ -21,6 +43,7 @@ use crate::stage::schedule::MAX_TARGET_CORRELATION;
 use crate::stage::usv::UsvStep;
 use models::array::{inner, steering};
 use models::channel::{at_altitude, on_water};
+use models::fading::{LinkBelief, noise_scaled_params};
 use models::signal::{distance, mrt_beam, sensing_sinr_mrc};
 use models::thresholds::comm_power_for_distance;
 use models::{CVector, Scenario};
@@ -94,10 +117,55 @@ pub struct Command {
     pub w: CVector,
     /// Sensing beams by target.
     pub v: BTreeMap<usize, CVector>,
+    /// How the link was designed against its fading.
+    pub link: LinkDesign,
     /// Wall-clock time of the re-solve (ms).
     pub solve_ms: f64,
     /// What happened.
     pub status: MpcStatus,
+}
+
+/// How a slot's communication beam was designed against the link's fading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinkDesign {
+    /// The gain `|ι|²` at which the beams meet Γ_c (with the position margin on top).
+    pub design_gain: f64,
+    /// The probability, under the belief, of the gain falling below `design_gain`: ε, or more
+    /// when `p_max` bound (rule steps 3-5 of the module documentation).
+    pub outage: f64,
+    /// The fading margin: the belief's mean gain over the design gain (dB).
+    pub margin_db: f64,
+    /// Fraction of the slot's scheduled sensing SINR kept (1: all of it).
+    pub sensing_kept: f64,
+    /// `p_max` could not cover the outage-bounded link with all of the slot's sensing.
+    pub power_bound: bool,
+}
+
+impl LinkDesign {
+    /// Beams designed for the gain `x` under `belief`, nothing traded.
+    fn at(belief: &LinkBelief, x: f64) -> LinkDesign {
+        LinkDesign {
+            design_gain: x,
+            outage: belief.gain_cdf(x),
+            margin_db: 10.0 * (belief.mean_gain() / x).log10(),
+            sensing_kept: 1.0,
+            power_bound: false,
+        }
+    }
+
+    /// Beams designed for the ε-quantile `x` of the belief: the outage probability is ε.
+    fn bounded(belief: &LinkBelief, x: f64, outage: f64) -> LinkDesign {
+        let outage = if belief.variance > 0.0 { outage } else { 0.0 };
+        LinkDesign {
+            outage,
+            ..LinkDesign::at(belief, x)
+        }
+    }
+
+    /// The offline plan's beams, designed for ι = 1.
+    pub fn offline(belief: &LinkBelief) -> LinkDesign {
+        LinkDesign::at(belief, 1.0)
+    }
 }
 
 /// A stage's slot range in the plan (1-based, inclusive).
@@ -198,9 +266,49 @@ impl<'a> Mpc<'a> {
             usv_target: b1,
             w: s.w.0.clone(),
             v: s.v.iter().map(|(k, b)| (*k, b.0.clone())).collect(),
+            link: LinkDesign::offline(&LinkBelief::unit()),
             solve_ms: 0.0,
             status: MpcStatus::OpenLoop,
         }
+    }
+
+    /// The design outage probability ε of the scenario.
+    fn outage(&self) -> f64 {
+        self.scenario.truth.outage_probability
+    }
+
+    /// Parameters with a link margin (dB) on Γ_c and the link's noise divided by the design
+    /// gain `x` (the beams then meet Γ_c at `|ι|² = x`).
+    fn designed(&self, margin_db: f64, x: f64) -> models::Params {
+        noise_scaled_params(&self.margined(margin_db), x)
+    }
+
+    /// The flying beam toward the USV at `b1` from `q3`: MRT with the least power that meets
+    /// Γ_c at the belief's ε-quantile and the position margin, within `p_max` (first the
+    /// margin gives way, then the outage bound).
+    fn flying_beam(
+        &self,
+        q3: &nalgebra::Vector3<f64>,
+        b1: &Vector2<f64>,
+        link: &LinkBelief,
+    ) -> (CVector, LinkDesign) {
+        let p = &self.scenario.params;
+        let a = steering(p.array, p.antennas, q3, &on_water(b1));
+        let base = comm_power_for_distance(p, distance(q3, b1));
+        let margin = 10f64.powf(self.options.link_margin_db / 10.0);
+        let x = link.gain_quantile(self.outage());
+        let eps = self.outage();
+        let (power, design) = if base * margin / x <= p.p_max {
+            (base * margin / x, LinkDesign::bounded(link, x, eps))
+        } else if base / x <= p.p_max {
+            (p.p_max, LinkDesign::bounded(link, x, eps))
+        } else {
+            let fit = base / p.p_max;
+            let mut d = LinkDesign::at(link, fit);
+            d.power_bound = true;
+            (p.p_max, d)
+        };
+        (mrt_beam(&a, power), design)
     }
 
     /// Parameters with a link margin (dB) applied to Γ_c.
@@ -212,19 +320,20 @@ impl<'a> Mpc<'a> {
     }
 
     /// Re-solves for slot `n` from the measured positions; `sensed` is each target's cumulative
-    /// realized sensing SNR so far.
+    /// realized sensing SNR so far, `link` what is known of the slot's fading.
     pub fn step(
         &mut self,
         n: usize,
         uav: Vector2<f64>,
         usv: Vector2<f64>,
         sensed: &[f64],
+        link: &LinkBelief,
     ) -> Command {
         let t0 = Instant::now();
         let span = self.span_of(n);
         let result = match span.mode {
-            Mode::Flying => self.flying(n, span, uav, usv),
-            Mode::Hovering => self.hovering(n, span, uav, usv, sensed),
+            Mode::Flying => self.flying(n, span, uav, usv, link),
+            Mode::Hovering => self.hovering(n, span, uav, usv, sensed, link),
         };
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         match result {
@@ -235,6 +344,7 @@ impl<'a> Mpc<'a> {
             Err(reason) => {
                 self.previous = None;
                 let mut c = self.offline(n, uav, usv, true);
+                c.link = LinkDesign::offline(link);
                 c.status = MpcStatus::Fallback(reason);
                 c.solve_ms = ms;
                 c
@@ -248,6 +358,7 @@ impl<'a> Mpc<'a> {
         span: Span,
         uav: Vector2<f64>,
         usv: Vector2<f64>,
+        link: &LinkBelief,
     ) -> Result<Command, String> {
         let s = self.scenario;
         let p = &s.params;
@@ -320,10 +431,7 @@ impl<'a> Mpc<'a> {
         };
         let (q1, b1) = (traj.uav[1], traj.usv[1]);
         let q3 = at_altitude(p, &q1);
-        let a = steering(p.array, p.antennas, &q3, &on_water(&b1));
-        let margin = 10f64.powf(self.options.link_margin_db / 10.0);
-        let power = (comm_power_for_distance(p, distance(&q3, &b1)) * margin).min(p.p_max);
-        let w = mrt_beam(&a, power);
+        let (w, design) = self.flying_beam(&q3, &b1, link);
         self.previous = Some((span.first, traj));
         Ok(Command {
             uav_velocity: (q1 - uav) / dt,
@@ -332,6 +440,7 @@ impl<'a> Mpc<'a> {
             usv_target: b1,
             w,
             v: BTreeMap::new(),
+            link: design,
             solve_ms: 0.0,
             status: MpcStatus::Replanned,
         })
@@ -408,9 +517,10 @@ impl<'a> Mpc<'a> {
     }
 
     /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
-    /// the USV's radial tracking error, the budget treated as hardware: first the robust beams
-    /// within `p_max`, then nominal ones with shrinking link margins within it, and only then
-    /// over it (reported as a violation by the simulator).
+    /// the USV's radial tracking error, the link at the belief's ε-quantile, the budget treated
+    /// as hardware: when `p_max` does not cover everything, the steps of the module
+    /// documentation's rule, and only then over the budget (reported as a violation by the
+    /// simulator).
     fn hover_beams(
         &self,
         n: usize,
@@ -418,64 +528,145 @@ impl<'a> Mpc<'a> {
         b1: &Vector2<f64>,
         sched: &[ScheduledTarget],
         last: &[bool],
-    ) -> Result<crate::stage::beams::SlotBeams, String> {
+        link: &LinkBelief,
+    ) -> Result<(crate::stage::beams::SlotBeams, LinkDesign), String> {
         let q = Vector2::new(q3.x, q3.y);
         let radial = (b1 - q)
             .try_normalize(1e-9)
             .unwrap_or(Vector2::new(1.0, 0.0));
         let tol = self.options.usv_tolerance;
         let also = [b1 + radial * tol, b1 - radial * tol];
-        let pm = self.margined(self.options.link_margin_db);
-        let mut beams = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard);
-        for margin in [1.0f64, 0.5, 0.2, 0.05] {
-            if beams.is_ok() {
-                break;
-            }
-            let pmm = self.margined(margin.min(self.options.link_margin_db));
-            beams = solve_slot(&pmm, q3, b1, sched, Budget::Hard);
+        let eps = self.outage();
+        let x = link.gain_quantile(eps);
+        let full = LinkDesign::bounded(link, x, eps);
+        let m0 = self.options.link_margin_db;
+        let requested: f64 = sched.iter().map(|t| t.sinr).sum();
+        // Step 1: the position margins, robust first, with all the sensing.
+        let pm = self.designed(m0, x);
+        if let Ok(b) = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard) {
+            return Ok((b, full));
         }
-        // Still over budget: sense less in this slot, first only targets that have later slots
-        // (the rescaling makes it up there), then all of them, down to communication only.
-        let pmm = self.margined(0.05f64.min(self.options.link_margin_db));
-        for (scale, spare_last) in [
-            (0.8, true),
-            (0.6, true),
-            (0.3, true),
-            (0.0, true),
-            (0.8, false),
-            (0.5, false),
-            (0.0, false),
-        ] {
-            if beams.is_ok() {
-                break;
+        for margin in [1.0f64, 0.5, 0.2, 0.05] {
+            let pmm = self.designed(margin.min(m0), x);
+            if let Ok(b) = solve_slot(&pmm, q3, b1, sched, Budget::Hard) {
+                return Ok((b, full));
             }
-            let less: Vec<ScheduledTarget> = sched
+        }
+        let m_low = 0.05f64.min(m0);
+        // The slot's sensing with target k's share scaled by `f(k is in its last slot)`.
+        let scaled = |f: &dyn Fn(bool) -> f64| -> Vec<ScheduledTarget> {
+            sched
                 .iter()
                 .zip(last)
-                .map(|(t, &is_last)| {
-                    let f = if spare_last && is_last { 1.0 } else { scale };
-                    ScheduledTarget {
-                        sinr: t.sinr * f,
-                        ..*t
-                    }
+                .map(|(t, &is_last)| ScheduledTarget {
+                    sinr: t.sinr * f(is_last),
+                    ..*t
                 })
                 .filter(|t| t.sinr > 0.0)
-                .collect();
-            beams = solve_slot(&pmm, q3, b1, &less, Budget::Hard);
+                .collect()
+        };
+        // The design of a traded slot: beams for the gain `x`, the `e`-quantile when known.
+        let traded = |b: crate::stage::beams::SlotBeams,
+                      less: &[ScheduledTarget],
+                      x: f64,
+                      e: Option<f64>|
+         -> (crate::stage::beams::SlotBeams, LinkDesign) {
+            let kept: f64 = less.iter().map(|t| t.sinr).sum();
+            let mut d = match e {
+                Some(e) => LinkDesign::bounded(link, x, e),
+                None => LinkDesign::at(link, x),
+            };
+            d.sensing_kept = if requested > 0.0 {
+                kept / requested
+            } else {
+                1.0
+            };
+            d.power_bound = true;
+            (b, d)
+        };
+        // Step 2: defer the shares that later slots make up.
+        let pmm = self.designed(m_low, x);
+        for scale in [0.8, 0.6, 0.3, 0.0] {
+            let less = scaled(&|is_last| if is_last { 1.0 } else { scale });
+            if let Ok(b) = solve_slot(&pmm, q3, b1, &less, Budget::Hard) {
+                return Ok(traded(b, &less, x, Some(eps)));
+            }
         }
-        beams
-            .or_else(|_| {
-                solve_slot(
-                    &pmm,
-                    q3,
-                    b1,
-                    sched,
-                    Budget::Soft {
-                        penalty: EXCESS_PENALTY,
-                    },
-                )
-            })
-            .map_err(|e| format!("P6 slot {n}: {e}"))
+        // Step 3: relax the link's outage probability, keeping the last shares.
+        let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
+        let (mut relaxed, mut relaxed_eps) = (x, eps);
+        for e in [1e-3, 1e-2, 0.1] {
+            let xe = link.gain_quantile(e);
+            if e <= eps || xe <= relaxed {
+                continue;
+            }
+            (relaxed, relaxed_eps) = (xe, e);
+            let pe = self.designed(m_low, relaxed);
+            if let Ok(b) = solve_slot(&pe, q3, b1, &last_only, Budget::Hard) {
+                return Ok(traded(b, &last_only, relaxed, Some(e)));
+            }
+        }
+        // Step 4: scale every share, the last ones too, the link at the most relaxed bound.
+        let pe = self.designed(m_low, relaxed);
+        for scale in [0.8, 0.5] {
+            let less = scaled(&|_| scale);
+            if let Ok(b) = solve_slot(&pe, q3, b1, &less, Budget::Hard) {
+                return Ok(traded(b, &less, relaxed, Some(relaxed_eps)));
+            }
+        }
+        if let Ok(b) = solve_slot(&pe, q3, b1, &[], Budget::Hard) {
+            return Ok(traded(b, &[], relaxed, Some(relaxed_eps)));
+        }
+        // Step 5: the link alone at p_max. Its power is inversely proportional to the design
+        // gain, so the gain that takes exactly p_max is `relaxed` times the power it needs at
+        // `relaxed` over p_max.
+        let p = &self.scenario.params;
+        if let Ok(b) = solve_slot(
+            &self.designed(m_low, relaxed),
+            q3,
+            b1,
+            &[],
+            Budget::Soft {
+                penalty: EXCESS_PENALTY,
+            },
+        ) && b.power > 0.0
+        {
+            let fit = relaxed * b.power / p.p_max;
+            let pf = self.designed(m_low, fit);
+            if let Ok(b) = solve_slot(
+                &pf,
+                q3,
+                b1,
+                &[],
+                Budget::Soft {
+                    penalty: EXCESS_PENALTY,
+                },
+            ) && b.power <= p.p_max * (1.0 + 1e-6)
+            {
+                return Ok(traded(b, &[], fit, None));
+            }
+        }
+        // Step 6: the least excess over the budget.
+        let pm = self.designed(m_low, x);
+        solve_slot(
+            &pm,
+            q3,
+            b1,
+            sched,
+            Budget::Soft {
+                penalty: EXCESS_PENALTY,
+            },
+        )
+        .map(|b| {
+            (
+                b,
+                LinkDesign {
+                    power_bound: true,
+                    ..full
+                },
+            )
+        })
+        .map_err(|e| format!("P6 slot {n}: {e}"))
     }
 
     /// Re-designs the beams of a command for where the vehicles are *predicted* to be at the
@@ -488,22 +679,23 @@ impl<'a> Mpc<'a> {
         uav: Vector2<f64>,
         usv: Vector2<f64>,
         sensed: &[f64],
+        link: &LinkBelief,
     ) {
         let p = &self.scenario.params;
         let span = self.span_of(n);
         let q3 = at_altitude(p, &uav);
         match span.mode {
             Mode::Flying => {
-                let a = steering(p.array, p.antennas, &q3, &on_water(&usv));
-                let margin = 10f64.powf(self.options.link_margin_db / 10.0);
-                let power = (comm_power_for_distance(p, distance(&q3, &usv)) * margin).min(p.p_max);
-                command.w = mrt_beam(&a, power);
+                let (w, design) = self.flying_beam(&q3, &usv, link);
+                command.w = w;
+                command.link = design;
             }
             Mode::Hovering => {
                 let (sched, last) = self.schedule_at(n, n, span, sensed);
-                if let Ok(b) = self.hover_beams(n, &q3, &usv, &sched, &last) {
+                if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &sched, &last, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
+                    command.link = design;
                 }
             }
         }
@@ -516,6 +708,7 @@ impl<'a> Mpc<'a> {
         uav: Vector2<f64>,
         usv: Vector2<f64>,
         sensed: &[f64],
+        link: &LinkBelief,
     ) -> Result<Command, String> {
         let s = self.scenario;
         let p = &s.params;
@@ -566,7 +759,7 @@ impl<'a> Mpc<'a> {
         }
         let b1 = path[1];
         let (now, last) = self.schedule_at(n, n, span, sensed);
-        let beams = self.hover_beams(n, &q3, &b1, &now, &last)?;
+        let (beams, design) = self.hover_beams(n, &q3, &b1, &now, &last, link)?;
         self.prices.insert(n, beams.usv_gradient);
         Ok(Command {
             uav_velocity: (q - uav) / dt,
@@ -575,6 +768,7 @@ impl<'a> Mpc<'a> {
             usv_target: b1,
             w: beams.w,
             v: beams.v.into_iter().collect(),
+            link: design,
             solve_ms: 0.0,
             status: MpcStatus::Replanned,
         })

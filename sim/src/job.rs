@@ -167,6 +167,7 @@ pub fn run_table(r: &JobResult) -> String {
         s.slots_all_ok,
         s.slots
     );
+    let _ = writeln!(out, "{}", link_line(s));
     let _ = writeln!(
         out,
         "arrival: UAV {:.2} m, USV {:.2} m from the end point; {} replan fallbacks",
@@ -190,4 +191,38 @@ pub fn run_table(r: &JobResult) -> String {
         .map_or(String::new(), |d| d.display().to_string());
     let _ = writeln!(out, "wrote {dir}/{{{}}}", names.join(", "));
     out
+}
+
+/// The link's line of the terminal table: the fading and channel state, the per-slot outage
+/// rate, the fading margin used, what `p_max` traded, and the offline hovers' reserve.
+fn link_line(s: &RunSummary) -> String {
+    let l = &s.link;
+    let t = &s.truth;
+    let reserve = format!(
+        "offline hovers reserved {:.2} W of p_max (least left {:.2} W)",
+        l.hover_reserve_w, l.hover_reserve_min_w
+    );
+    if !t.fading {
+        return format!("link: no fading (iota = 1); {reserve}");
+    }
+    let outages = s.rate_outage_slots;
+    format!(
+        "link: Rician K = {:.1} dB, correlation {:.2}, channel state {} (pilot NMSE {:.1} dB), \
+         eps {:.0e}: outage {outages}/{} slots (rate {:.3}%, design expected {:.3}); fading margin \
+         mean {:.2} dB, max {:.2} dB; p_max bound in {} slots (outage relaxed in {}, sensing kept \
+         {:.0}%); {reserve}",
+        t.rician_k_db,
+        l.correlation,
+        l.channel_state,
+        t.csi_nmse_db,
+        l.outage_probability,
+        s.slots,
+        100.0 * l.outage_rate,
+        l.expected_outage_slots,
+        l.margin_db_mean,
+        l.margin_db_max,
+        l.power_bound_slots,
+        l.outage_relaxed_slots,
+        100.0 * l.sensing_kept_when_bound,
+    )
 }

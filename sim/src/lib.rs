@@ -4,6 +4,7 @@
 pub mod cli;
 pub mod compare;
 pub mod job;
+pub mod link;
 pub mod monte_carlo;
 pub mod output;
 pub mod plots;

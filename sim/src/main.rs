@@ -83,6 +83,17 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
             s.targets_short.mean,
             s.collisions.mean
         );
+        let l = &s.link;
+        println!(
+            "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2})",
+            l.channel_state,
+            l.outage_probability,
+            100.0 * l.outage_rate,
+            l.margin_db.mean,
+            l.margin_db.p95,
+            l.power_bound_slots.mean,
+            l.outage_relaxed_slots.mean
+        );
         if let Some(ol) = &s.open_loop {
             println!(
                 "open loop: success rate {:.1}%, overrun mean {:+.2}%, rate-outage slots mean {:.2}",

@@ -4,8 +4,9 @@
 //! Run `i` of a study with seed `S` draws everything from its own seed `splitmix(S ^ splitmix(i))`,
 //! so results depend neither on `--jobs` nor on the order runs finish: a target layout (from the
 //! scenario's generator), a true current (amplitude and pattern errors, a gust, a random flow),
-//! position-measurement noise, Rician fading on the link, and a weaker USV drive; the ranges come
-//! from the scenario's `[monte_carlo]` table. Each run plans, flies closed loop (and open loop
+//! position-measurement noise, Rician fading on the link (a process correlated slot to slot,
+//! with the replanner's channel state and outage target), and a weaker USV drive; the ranges
+//! come from the scenario's `[monte_carlo]` table. Each run plans, flies closed loop (and open loop
 //! with `--compare-open-loop`), and yields one row of `runs.csv`; a run whose planning fails is a
 //! row with its error. Finished rows are appended to `runs.csv.part` at once, so an interrupted
 //! study resumes (`--resume`) without redoing or losing them; at the end `runs.csv` is written
@@ -13,10 +14,10 @@
 //! run from I, and `merge` combines shard folders into the study a single machine would write.
 
 use crate::output::{write_atomic, write_json};
-use crate::run::{RunOptions, normal, simulate, splitmix};
+use crate::run::{RunOptions, simulate, splitmix};
 use crate::world::WorldOptions;
 use models::Truth;
-use num_complex::Complex64;
+use models::fading::{ChannelState, resolve_correlation};
 use rayon::prelude::*;
 use scenarios::Definition;
 use serde::Serialize;
@@ -71,6 +72,14 @@ pub struct Draw {
     pub rician_k_db: f64,
     /// USV thrust limit fraction.
     pub thrust_fraction: f64,
+    /// Per-slot correlation of the fading's scattered part, NaN without fading.
+    pub fading_correlation: f64,
+    /// What the replanner knows of the link; `None` without fading.
+    pub channel_state: Option<ChannelState>,
+    /// NMSE of the pilot estimate (dB).
+    pub csi_nmse_db: f64,
+    /// Design outage probability per slot.
+    pub outage_probability: f64,
 }
 
 fn uniform(seed: u64, k: u64) -> f64 {
@@ -105,6 +114,18 @@ pub fn draw(def: &Definition, study_seed: u64, i: usize) -> Draw {
         position_noise: mc.position_noise,
         rician_k_db: if mc.fading { mc.rician_k_db } else { f64::NAN },
         thrust_fraction: mc.thrust_fraction_min + (1.0 - mc.thrust_fraction_min) * u(8),
+        fading_correlation: if mc.fading {
+            resolve_correlation(
+                mc.fading_correlation,
+                mc.coherence_time,
+                def.scenario.params.slot,
+            )
+        } else {
+            f64::NAN
+        },
+        channel_state: mc.fading.then_some(mc.channel_state),
+        csi_nmse_db: mc.csi_nmse_db,
+        outage_probability: mc.outage_probability,
     }
 }
 
@@ -137,6 +158,14 @@ pub struct Row {
     pub open_targets_short: usize,
     /// Open-loop collisions.
     pub open_collisions: usize,
+    /// Mean fading margin of the closed loop's beams (dB).
+    pub margin_db_mean: f64,
+    /// Slots where `p_max` could not cover the outage-bounded link with all of the sensing.
+    pub power_bound_slots: usize,
+    /// Of those, slots where the link's outage probability was relaxed.
+    pub outage_relaxed_slots: usize,
+    /// Slots where some constraint failed (rate, power, speed, obstacle or a collision).
+    pub violation_slots: usize,
     /// Why the run failed; empty when it did not.
     pub error: String,
     /// Planning time (ms); not written to `runs.csv`.
@@ -151,13 +180,13 @@ pub struct Row {
 
 const TIMINGS_HEADER: &str = "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms";
 
-const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,error";
+const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,error";
 
 impl Row {
     fn csv(&self) -> String {
         let d = &self.draw;
         format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},\"{}\"",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},{:.6},{},{:.6},{:e},{:.6},{},{},{},\"{}\"",
             self.run,
             d.seed,
             d.layout_seed,
@@ -182,6 +211,14 @@ impl Row {
             self.open_rate_outage_slots,
             self.open_targets_short,
             self.open_collisions,
+            d.fading_correlation,
+            d.channel_state.map_or("off", ChannelState::name),
+            d.csi_nmse_db,
+            d.outage_probability,
+            self.margin_db_mean,
+            self.power_bound_slots,
+            self.outage_relaxed_slots,
+            self.violation_slots,
             self.error.replace('"', "'").replace('\n', " "),
         )
     }
@@ -202,6 +239,20 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         gust_direction_deg: d.gust_direction_deg,
         noise: d.current_noise,
         seed: d.seed,
+        fading: d.channel_state.is_some(),
+        rician_k_db: if d.rician_k_db.is_nan() {
+            Truth::default().rician_k_db
+        } else {
+            d.rician_k_db
+        },
+        fading_correlation: d
+            .fading_correlation
+            .is_finite()
+            .then_some(d.fading_correlation),
+        coherence_time: None,
+        channel_state: d.channel_state.unwrap_or_default(),
+        csi_nmse_db: d.csi_nmse_db,
+        outage_probability: d.outage_probability,
     };
     let mut row = Row {
         run: i,
@@ -217,6 +268,10 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         open_rate_outage_slots: 0,
         open_targets_short: 0,
         open_collisions: 0,
+        margin_db_mean: f64::NAN,
+        power_bound_slots: 0,
+        outage_relaxed_slots: 0,
+        violation_slots: 0,
         error: String::new(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,
@@ -246,21 +301,8 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         noise_seed: d.seed ^ 0xA5A5,
         ..RunOptions::default()
     };
-    // Rician fading of the UAV-USV link: ι = sqrt(K/(K+1)) + sqrt(1/(K+1)) CN(0, 1).
-    let (fading_seed, k_db) = (d.seed ^ 0xF00D, d.rician_k_db);
-    let fading = move |n: usize| {
-        if k_db.is_nan() {
-            return Complex64::new(1.0, 0.0);
-        }
-        let k = 10f64.powf(k_db / 10.0);
-        let los = (k / (k + 1.0)).sqrt();
-        let nlos = (1.0 / (2.0 * (k + 1.0))).sqrt();
-        Complex64::new(
-            los + nlos * normal(fading_seed, n as u64, 0),
-            nlos * normal(fading_seed, n as u64, 1),
-        )
-    };
-    let (_, closed) = simulate(&s, &mission.plan, &options, Some(&fading));
+    // The link's Rician fading process and channel state are in `s.truth` (crate::link).
+    let (_, closed) = simulate(&s, &mission.plan, &options, None);
     row.planned_kj = closed.planned_total_kj;
     row.realized_kj = closed.realized_total_kj;
     row.overrun_pct = closed.energy_overrun_pct;
@@ -271,12 +313,16 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
     row.replan_p99_ms = closed.replan_ms.p99;
     row.replan_mean_ms = closed.replan_ms.mean;
     row.loop_ms = closed.loop_ms;
+    row.margin_db_mean = closed.link.margin_db_mean;
+    row.power_bound_slots = closed.link.power_bound_slots;
+    row.outage_relaxed_slots = closed.link.outage_relaxed_slots;
+    row.violation_slots = closed.slots - closed.slots_all_ok;
     if compare_open_loop {
         let open_options = RunOptions {
             replan: false,
             ..options
         };
-        let (_, open) = simulate(&s, &mission.plan, &open_options, Some(&fading));
+        let (_, open) = simulate(&s, &mission.plan, &open_options, None);
         row.open_realized_kj = open.realized_total_kj;
         row.open_rate_outage_slots = open.rate_outage_slots;
         row.open_targets_short = open.targets_short;
@@ -333,7 +379,8 @@ pub struct StudySummary {
     pub planned_runs: usize,
     /// Runs whose planning failed.
     pub failed_runs: usize,
-    /// Runs with no rate outage, no target short and no collision (closed loop).
+    /// Runs that met every constraint in every slot (rate, power, speed, obstacles, no
+    /// collision) and sensed every target enough (closed loop).
     pub success_rate: f64,
     /// Realized over planned (%).
     pub energy_overrun_pct: Stats,
@@ -345,6 +392,8 @@ pub struct StudySummary {
     pub targets_short: Stats,
     /// Collisions.
     pub collisions: Stats,
+    /// The link: channel state, per-slot outage rate, margins and power-bound slots.
+    pub link: StudyLink,
     /// Open loop, when compared: success rate and overrun.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub open_loop: Option<OpenLoopSummary>,
@@ -354,6 +403,23 @@ pub struct StudySummary {
     /// depend on the machine; per run in `timings.csv`).
     #[serde(skip)]
     pub timing: Option<StudyTiming>,
+}
+
+/// The link over a study's closed-loop runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyLink {
+    /// What the replanner knew (`off` without fading; `mixed` if rows differ).
+    pub channel_state: String,
+    /// Design outage probability per slot ε.
+    pub outage_probability: f64,
+    /// Rate-outage slots over all slots of the planned runs: the per-slot outage rate.
+    pub outage_rate: f64,
+    /// Per-run mean fading margin (dB).
+    pub margin_db: Stats,
+    /// Slots per run where `p_max` could not cover the outage-bounded link with the sensing.
+    pub power_bound_slots: Stats,
+    /// Slots per run where the link's outage probability was relaxed.
+    pub outage_relaxed_slots: Stats,
 }
 
 /// Mean wall-clock times of a study's runs (ms).
@@ -386,7 +452,12 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
     let n = ok.len().max(1) as f64;
     let success = ok
         .iter()
-        .filter(|r| r.rate_outage_slots == 0 && r.targets_short == 0 && r.collisions == 0)
+        .filter(|r| {
+            r.rate_outage_slots == 0
+                && r.targets_short == 0
+                && r.collisions == 0
+                && r.violation_slots == 0
+        })
         .count();
     let open = ok
         .iter()
@@ -422,6 +493,24 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
         rate_outage_slots: Stats::of(ok.iter().map(|r| r.rate_outage_slots as f64)),
         targets_short: Stats::of(ok.iter().map(|r| r.targets_short as f64)),
         collisions: Stats::of(ok.iter().map(|r| r.collisions as f64)),
+        link: StudyLink {
+            channel_state: {
+                let name = |r: &Row| r.draw.channel_state.map_or("off", ChannelState::name);
+                match ok.first() {
+                    Some(first) if ok.iter().all(|r| name(r) == name(first)) => {
+                        name(first).to_string()
+                    }
+                    Some(_) => "mixed".to_string(),
+                    None => String::new(),
+                }
+            },
+            outage_probability: ok.first().map_or(f64::NAN, |r| r.draw.outage_probability),
+            outage_rate: ok.iter().map(|r| r.rate_outage_slots).sum::<usize>() as f64
+                / ok.iter().map(|r| r.slots).sum::<usize>().max(1) as f64,
+            margin_db: Stats::of(ok.iter().map(|r| r.margin_db_mean)),
+            power_bound_slots: Stats::of(ok.iter().map(|r| r.power_bound_slots as f64)),
+            outage_relaxed_slots: Stats::of(ok.iter().map(|r| r.outage_relaxed_slots as f64)),
+        },
         open_loop: open,
         failures: rows
             .iter()
@@ -457,8 +546,18 @@ fn parse_row(line: &str) -> Option<Row> {
     if f.len() < 24 {
         return None;
     }
-    let x = |i: usize| f[i].parse::<f64>().unwrap_or(f64::NAN);
-    let n = |i: usize| f[i].parse::<usize>().unwrap_or(0);
+    let x = |i: usize| {
+        f.get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let n = |i: usize| f.get(i).and_then(|v| v.parse::<usize>().ok()).unwrap_or(0);
+    let state = match f.get(25).copied() {
+        Some("none") => Some(ChannelState::None),
+        Some("delayed") => Some(ChannelState::Delayed),
+        Some("estimated") => Some(ChannelState::Estimated),
+        _ => None,
+    };
     Some(Row {
         run: n(0),
         draw: Draw {
@@ -473,6 +572,10 @@ fn parse_row(line: &str) -> Option<Row> {
             position_noise: x(10),
             rician_k_db: x(11),
             thrust_fraction: x(12),
+            fading_correlation: x(24),
+            channel_state: state,
+            csi_nmse_db: x(26),
+            outage_probability: x(27),
         },
         planned_kj: x(13),
         realized_kj: x(14),
@@ -485,6 +588,10 @@ fn parse_row(line: &str) -> Option<Row> {
         open_rate_outage_slots: n(21),
         open_targets_short: n(22),
         open_collisions: n(23),
+        margin_db_mean: x(28),
+        power_bound_slots: n(29),
+        outage_relaxed_slots: n(30),
+        violation_slots: n(31),
         error: error.trim_end_matches('"').to_string(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,

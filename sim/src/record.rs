@@ -1,7 +1,7 @@
 //! The rerun recording of a run (`recording.rrd`): timelines `slot` and `sim_time`; targets,
 //! obstacles, a grid of current arrows and the hover points; planned and realized UAV and USV
 //! paths; the UAV-USV link coloured by its rate margin; time series of powers, rate, sensing
-//! SINRs and cumulative energies.
+//! SINRs and cumulative energies, and of the link's fading gain, design gain and margin.
 
 use crate::run::SlotRecord;
 use models::{CurrentField, Scenario};
@@ -234,8 +234,23 @@ fn log_all(
             )
             .map_err(err)?;
         }
+        log_link(&rec, r)?;
     }
     rec.flush_blocking().map_err(|e| e.to_string())?;
     drop(rec);
+    Ok(())
+}
+
+/// The link's fading, per slot (dB): the true gain `|ι|²`, the gain the communication beam was
+/// designed for, and the fading margin (the replanner's mean gain over the design gain).
+fn log_link(rec: &rerun::RecordingStream, r: &SlotRecord) -> Result<(), String> {
+    for (name, value) in [
+        ("plots/link/fading_gain_db", 10.0 * r.fading_gain.log10()),
+        ("plots/link/design_gain_db", 10.0 * r.design_gain.log10()),
+        ("plots/link/margin_db", r.margin_db),
+    ] {
+        rec.log(name, &rerun::Scalars::single(value))
+            .map_err(|e| e.to_string())?;
+    }
     Ok(())
 }

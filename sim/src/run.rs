@@ -3,8 +3,11 @@
 //! Every S&C quantity and energy of a slot is evaluated with the `models` functions on the
 //! *realized* state (positions at the end of the slot, the beams actually used), the USV's energy
 //! with the *true* current: the same functions the verifier applies to the plan, so planned and
-//! realized numbers are comparable term by term.
+//! realized numbers are comparable term by term. The link's rate uses the slot's true fading
+//! coefficient ([`crate::link`]); the replanner is told only what the scenario's channel state
+//! gives it.
 
+use crate::link::LinkProcess;
 use crate::world::{World, WorldOptions};
 use models::array::power;
 use models::channel::{at_altitude, comm_channel};
@@ -14,7 +17,7 @@ use models::usv_energy::usv_slot_energy;
 use models::{CVector, CurrentField, Scenario};
 use nalgebra::Vector2;
 use num_complex::Complex64;
-use planner::mpc::{Mpc, MpcOptions, MpcStatus};
+use planner::mpc::{LinkDesign, Mpc, MpcOptions, MpcStatus};
 use planner::plan::{EnergyKj, EnergySplit, Mode, Plan};
 use serde::Serialize;
 use std::time::Instant;
@@ -110,6 +113,19 @@ pub struct SlotRecord {
     pub power_ok: bool,
     /// Both speeds within their limits.
     pub speed_ok: bool,
+    /// The slot's true small-scale fading gain `|ι|²` (1 without fading).
+    pub fading_gain: f64,
+    /// The gain the communication beam was designed for (the ε-quantile of the replanner's
+    /// belief, or above it where `p_max` bound).
+    pub design_gain: f64,
+    /// The fading margin: the belief's mean gain over the design gain (dB).
+    pub margin_db: f64,
+    /// Outage probability of the design under the replanner's belief.
+    pub design_outage: f64,
+    /// `p_max` could not cover the outage-bounded link with all of the slot's sensing.
+    pub power_bound: bool,
+    /// Fraction of the slot's scheduled sensing SINR that was kept.
+    pub sensing_kept: f64,
     /// Least obstacle clearance of the USV (m).
     pub clearance: f64,
     /// Hull contact with an obstacle during the slot.
@@ -220,14 +236,49 @@ pub struct RunSummary {
     pub plan_ms: f64,
     /// Wall time of the loop (ms).
     pub loop_ms: f64,
+    /// The link: fading, channel state, outages and the margins used.
+    pub link: LinkReport,
     /// The true current differs from the model.
     pub truth: models::Truth,
 }
 
-/// Effective fading of a link in a slot (1 when planning). Robustness runs draw it.
+/// The link's fading in a run, and what the outage-bounded beams did about it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LinkReport {
+    /// `off` without fading, else what the replanner knew: `none`, `delayed`, `estimated`.
+    pub channel_state: String,
+    /// Per-slot correlation of the fading's scattered part (NaN without fading).
+    pub correlation: f64,
+    /// Design outage probability per slot ε.
+    pub outage_probability: f64,
+    /// Slots with the rate below Γ_c over all slots: the per-slot outage rate.
+    pub outage_rate: f64,
+    /// Sum over the slots of the design's outage probability: the outage slots the replanner
+    /// expected.
+    pub expected_outage_slots: f64,
+    /// Mean fading margin used (dB; the belief's mean gain over the design gain).
+    pub margin_db_mean: f64,
+    /// Largest fading margin used (dB).
+    pub margin_db_max: f64,
+    /// Slots where `p_max` could not cover the outage-bounded link with all of the sensing.
+    pub power_bound_slots: usize,
+    /// Of those, slots where the link's outage probability was relaxed above ε.
+    pub outage_relaxed_slots: usize,
+    /// Mean fraction of the scheduled sensing kept in the power-bound slots (1 when none).
+    pub sensing_kept_when_bound: f64,
+    /// Power the offline hovers reserved for the loop (W): `HOVER_POWER_HEADROOM p_max`.
+    pub hover_reserve_w: f64,
+    /// Least power the plan's hover slots left unused (W).
+    pub hover_reserve_min_w: f64,
+}
+
+/// A given sequence of true fading coefficients by slot, instead of the draws of the scenario's
+/// fading process (tests that need a given fade). The replanner's belief still follows the
+/// scenario's channel state: its pilots observe these coefficients.
 pub type Fading = dyn Fn(usize) -> Complex64;
 
-/// Flies `plan` through the physics world with the scenario's true current.
+/// Flies `plan` through the physics world with the scenario's true current and link fading
+/// (`[truth]`; `fading` overrides the coefficients).
 pub fn simulate(
     scenario: &Scenario,
     plan: &Plan,
@@ -242,7 +293,7 @@ pub fn simulate(
     let mut sensed = vec![0.0; scenario.targets.len()];
     let mut records = Vec::with_capacity(plan.slots.len());
     let mut prev = world.state();
-    let one = Complex64::new(1.0, 0.0);
+    let mut link = LinkProcess::new(scenario);
     for slot in &plan.slots {
         let n = slot.n;
         // What the replanner measures: the true positions plus sensor noise.
@@ -258,8 +309,9 @@ pub fn simulate(
             }
         };
         let (uav_meas, usv_meas) = (noisy(prev.uav, 0), noisy(prev.usv, 1));
+        let fade = link.slot(n, fading.map(|f| f(n)));
         let cmd = if options.replan {
-            let mut c = mpc.step(n, uav_meas, usv_meas, &sensed);
+            let mut c = mpc.step(n, uav_meas, usv_meas, &sensed, &fade.belief);
             // Beams for where the vehicles will actually be: predict the slot with the model
             // current and re-design if the prediction misses the command's targets.
             let t = std::time::Instant::now();
@@ -267,18 +319,19 @@ pub fn simulate(
             if (pred.uav - c.uav_target).norm() > PREDICTION_TOLERANCE
                 || (pred.usv - c.usv_target).norm() > PREDICTION_TOLERANCE
             {
-                mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed);
+                mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed, &fade.belief);
             }
             c.solve_ms += t.elapsed().as_secs_f64() * 1e3;
             c
         } else {
-            mpc.offline(n, uav_meas, usv_meas, false)
+            let mut c = mpc.offline(n, uav_meas, usv_meas, false);
+            c.link = LinkDesign::offline(&fade.belief);
+            c
         };
         let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
         let now = world.state();
         let q3 = at_altitude(p, &now.uav);
-        let iota = fading.map_or(one, |f| f(n));
-        let h = comm_channel(p, &q3, &now.usv, iota);
+        let h = comm_channel(p, &q3, &now.usv, fade.iota);
         let beams: Vec<&CVector> = cmd.v.values().collect();
         let snr = match slot.mode {
             Mode::Flying => flying_snr(p, &h, &cmd.w),
@@ -334,6 +387,12 @@ pub fn simulate(
             power_ok: comm_power + sensing_power <= p.p_max * (1.0 + 1e-6),
             speed_ok: uav_speed <= p.v_uav_max * (1.0 + tol)
                 && usv_speed <= p.v_usv_max * (1.0 + tol),
+            fading_gain: fade.iota.norm_sqr(),
+            design_gain: cmd.link.design_gain,
+            margin_db: cmd.link.margin_db,
+            design_outage: cmd.link.outage,
+            power_bound: cmd.link.power_bound,
+            sensing_kept: cmd.link.sensing_kept,
             clearance,
             contact: physics.contact,
             saturated: physics.usv_saturated,
@@ -446,14 +505,64 @@ fn summarize(
         ),
         plan_ms: plan.solve_ms.total,
         loop_ms: t_loop.elapsed().as_secs_f64() * 1e3,
+        link: link_report(scenario, plan, records),
         truth: scenario.truth.clone(),
+    }
+}
+
+fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> LinkReport {
+    let p = &scenario.params;
+    let slots = records.len().max(1) as f64;
+    let bound: Vec<&SlotRecord> = records.iter().filter(|r| r.power_bound).collect();
+    let eps = scenario.truth.outage_probability;
+    let hover_reserve_min_w = plan
+        .slots
+        .iter()
+        .filter(|s| s.mode == Mode::Hovering)
+        .map(|s| p.p_max - s.energy_j.uav_radio / p.slot)
+        .fold(f64::INFINITY, f64::min);
+    LinkReport {
+        channel_state: if scenario.truth.fading {
+            scenario.truth.channel_state.name().to_string()
+        } else {
+            "off".to_string()
+        },
+        correlation: scenario
+            .truth
+            .link(p.slot)
+            .map_or(f64::NAN, |m| m.fading.correlation),
+        outage_probability: eps,
+        outage_rate: records.iter().filter(|r| !r.rate_ok).count() as f64 / slots,
+        expected_outage_slots: records.iter().map(|r| r.design_outage).sum(),
+        margin_db_mean: records.iter().map(|r| r.margin_db).sum::<f64>() / slots,
+        margin_db_max: records
+            .iter()
+            .map(|r| r.margin_db)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(0.0),
+        power_bound_slots: bound.len(),
+        outage_relaxed_slots: bound
+            .iter()
+            .filter(|r| r.design_outage > eps * (1.0 + 1e-6))
+            .count(),
+        sensing_kept_when_bound: if bound.is_empty() {
+            1.0
+        } else {
+            bound.iter().map(|r| r.sensing_kept).sum::<f64>() / bound.len() as f64
+        },
+        hover_reserve_w: planner::mission::HOVER_POWER_HEADROOM * p.p_max,
+        hover_reserve_min_w: if hover_reserve_min_w.is_finite() {
+            hover_reserve_min_w
+        } else {
+            p.p_max
+        },
     }
 }
 
 /// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
 pub fn slots_csv(records: &[SlotRecord]) -> String {
     let mut out = String::from(
-        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan\n",
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept\n",
     );
     let (mut cp, mut cr) = (0.0, 0.0);
     for r in records {
@@ -469,7 +578,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             Mode::Hovering => "hovering",
         };
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\"\n",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6}\n",
             r.n,
             mode,
             r.stage,
@@ -506,6 +615,12 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             r.saturated,
             sensing.join(";"),
             r.replan.replace('"', "'"),
+            10.0 * r.fading_gain.log10(),
+            10.0 * r.design_gain.log10(),
+            r.margin_db,
+            r.design_outage,
+            r.power_bound,
+            r.sensing_kept,
         ));
     }
     out

@@ -1,0 +1,119 @@
+//! The closed loop under fading: with a perfect channel estimate the outage-bounded beams leave
+//! no outage unless `p_max` binds, a fade deeper than `p_max` can cover is traded by the stated
+//! rule and reported, and the channel state is what decides the margin.
+
+use models::ChannelState;
+use num_complex::Complex64;
+use sim::run::{RunOptions, SlotRecord, simulate};
+
+fn wave3_with_fading(state: ChannelState, nmse_db: f64) -> models::Scenario {
+    let mut s = scenarios::builtin("wave3").unwrap().scenario;
+    s.truth.fading = true;
+    s.truth.seed = 3;
+    s.truth.channel_state = state;
+    s.truth.csi_nmse_db = nmse_db;
+    s.validate().unwrap();
+    s
+}
+
+fn outages(records: &[SlotRecord]) -> Vec<usize> {
+    records.iter().filter(|r| !r.rate_ok).map(|r| r.n).collect()
+}
+
+#[test]
+fn with_a_perfect_estimate_the_loop_has_no_outage_unless_p_max_binds() {
+    let s = wave3_with_fading(ChannelState::Estimated, -200.0);
+    let m = planner::plan(&s).unwrap();
+    let (records, summary) = simulate(&s, &m.plan, &RunOptions::default(), None);
+    let eps = s.truth.outage_probability;
+    // The fading is real: a good share of the slots fade below the mean gain by more than the
+    // position margin, which a loop blind to the channel would lose.
+    let faded = records.iter().filter(|r| r.fading_gain < 0.89).count();
+    assert!(faded >= 10, "only {faded} deep-ish fades drawn");
+    for r in &records {
+        // A perfect estimate: the design gain is the true gain (or above it where p_max bound).
+        if r.design_outage <= eps {
+            assert!(
+                r.rate_ok,
+                "slot {}: outage at gain {} designed for {} with outage {}",
+                r.n, r.fading_gain, r.design_gain, r.design_outage
+            );
+            assert!((r.design_gain / r.fading_gain - 1.0).abs() < 1e-6);
+        } else {
+            assert!(r.power_bound, "slot {}: relaxed without p_max binding", r.n);
+        }
+    }
+    assert_eq!(summary.link.channel_state, "estimated");
+    assert_eq!(summary.rate_outage_slots, outages(&records).len());
+    assert_eq!(summary.targets_short, 0, "{:?}", summary.targets);
+    assert_eq!(summary.power_violations, 0);
+}
+
+#[test]
+fn a_fade_p_max_cannot_cover_is_traded_by_the_rule_and_reported() {
+    // Every slot faded to -10 dB but one in three: flying slots need ten times the power, more
+    // than p_max in most of them, and hovers must trade sensing or the outage bound.
+    let s = wave3_with_fading(ChannelState::Estimated, -200.0);
+    let m = planner::plan(&s).unwrap();
+    let deep = |n: usize| {
+        if n % 3 == 0 {
+            Complex64::new(1.0, 0.0)
+        } else {
+            Complex64::new(0.1f64.sqrt(), 0.0)
+        }
+    };
+    let (records, summary) = simulate(&s, &m.plan, &RunOptions::default(), Some(&deep));
+    let p = &s.params;
+    let eps = s.truth.outage_probability;
+    let bound: Vec<&SlotRecord> = records.iter().filter(|r| r.power_bound).collect();
+    assert!(bound.len() > 20, "{} slots bound", bound.len());
+    for r in &records {
+        assert!(
+            r.comm_power + r.sensing_power <= p.p_max * (1.0 + 1e-6),
+            "slot {}: the budget is hardware",
+            r.n
+        );
+        if r.n % 3 == 0 {
+            continue;
+        }
+        assert!((r.fading_gain - 0.1).abs() < 1e-12);
+        if r.rate_ok {
+            continue;
+        }
+        // Every outage is a slot whose link took what p_max allowed, at a reported outage
+        // probability above ε.
+        assert!(r.power_bound && r.design_outage > eps, "slot {}", r.n);
+        assert!(r.design_gain > r.fading_gain);
+    }
+    assert_eq!(summary.link.power_bound_slots, bound.len());
+    assert!(summary.link.outage_relaxed_slots > 0);
+    assert!(summary.link.outage_relaxed_slots <= summary.link.power_bound_slots);
+    assert!(
+        summary.rate_outage_slots > 0,
+        "a -10 dB fade at 145 m cannot close"
+    );
+}
+
+#[test]
+fn less_channel_knowledge_means_a_larger_margin() {
+    // On the same draws: the Rician law alone needs a margin of several dB (less on average
+    // than its 5.7 dB, since p_max caps it in many slots), the previous slot's estimate less,
+    // this slot's the least.
+    let mut margins = Vec::new();
+    for state in [
+        ChannelState::None,
+        ChannelState::Delayed,
+        ChannelState::Estimated,
+    ] {
+        let s = wave3_with_fading(state, -30.0);
+        let m = planner::plan(&s).unwrap();
+        let (_, summary) = simulate(&s, &m.plan, &RunOptions::default(), None);
+        margins.push(summary.link.margin_db_mean);
+    }
+    assert!(margins[0] > 2.5, "{margins:?}");
+    assert!(
+        margins[0] > margins[1] && margins[1] > margins[2],
+        "{margins:?}"
+    );
+    assert!(margins[2] > 0.0 && margins[2] < 1.5, "{margins:?}");
+}
