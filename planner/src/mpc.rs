@@ -25,15 +25,25 @@
 //! 1. the position margin shrinks (0.5 dB to 0.05 dB, as without fading);
 //! 2. the sensing shares of targets that have later slots in the hover are scaled down (to 0.8,
 //!    0.6, 0.3, 0): the rescaling of the next slots makes them up, so nothing is lost yet;
-//! 3. the link's design outage probability is relaxed to 1e-3, 1e-2, 0.1, keeping the
-//!    shares of targets in their last slot (a share cut there is a target short for good,
-//!    while one slot at 1e-3 adds a thousandth of an expected outage slot);
-//! 4. every share, the last ones too, is scaled down (0.8, 0.5, 0) with the link at 0.1;
+//! 3. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
+//!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
+//!    target short for good, an inspection to repeat, while an outage loses one slot's data;
+//!    if even 0.99 does not fit, the link takes the power those shares leave (its outage
+//!    probability is then what that power gives, often near 1);
+//! 4. only if the last shares alone exceed `p_max`: every share is scaled down (0.8, 0.5, 0);
 //! 5. the link alone takes `p_max`, at whatever outage probability that gives;
 //! 6. as before, the least budget excess (reported as a power violation).
 //!
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
+//!
+//! The offline plan keeps only `HOVER_POWER_HEADROOM` of `p_max` free in its hovers (reported
+//! by the simulator), not a fading reserve: measured on `paper-default`, planning the link with
+//! its noise raised by 2, 3 and 4 dB costs 48.9, 61.7 and 123.5 kJ (38.97 kJ without; the
+//! hovers' USV stands off near the link's reach so as not to be in the sensing beams, and a
+//! reserve lengthens the hovers), the Rician law's 10⁻⁴-quantile (5.5 dB at K = 15 dB) does
+//! not plan at all (P6 over `p_max` by 98 W), and the reserve in the flying stages alone leaves
+//! P4 infeasible at P3's hover end points, which sit near the link's reach.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
@@ -53,6 +63,11 @@ use std::time::Instant;
 
 /// SCA iterations of an in-loop P4 re-solve.
 pub const MPC_ITERATIONS: usize = 4;
+
+/// The design outage probabilities the link is relaxed to, in order, when `p_max` cannot cover
+/// it at ε together with the last-slot sensing shares (step 3 of the module documentation's
+/// rule): up to designing for the 99th percentile's complement, an outage nine times in ten.
+pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
 
 /// Default look-ahead (slots) of an in-loop P4 re-solve: long enough to recover a tracking
 /// error of a few metres within the UAV's and USV's speed limits, short enough that a replan
@@ -595,7 +610,7 @@ impl<'a> Mpc<'a> {
         // Step 3: relax the link's outage probability, keeping the last shares.
         let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
         let (mut relaxed, mut relaxed_eps) = (x, eps);
-        for e in [1e-3, 1e-2, 0.1] {
+        for e in RELAXED_OUTAGES {
             let xe = link.gain_quantile(e);
             if e <= eps || xe <= relaxed {
                 continue;
@@ -605,6 +620,21 @@ impl<'a> Mpc<'a> {
             if let Ok(b) = solve_slot(&pe, q3, b1, &last_only, Budget::Hard) {
                 return Ok(traded(b, &last_only, relaxed, Some(e)));
             }
+        }
+        // Step 3, last: the link takes the power the last shares leave: the least design gain
+        // that fits (the most link power), by bisection in log gain between `relaxed`, which
+        // does not fit, and 10⁴ times it (to a factor 10^(4/2¹⁴), 0.0024 dB).
+        let fits = |g: f64| solve_slot(&self.designed(m_low, g), q3, b1, &last_only, Budget::Hard);
+        let (mut lo, mut hi) = (relaxed, relaxed * 1e4);
+        if let Ok(mut best) = fits(hi) {
+            for _ in 0..14 {
+                let mid = (lo * hi).sqrt();
+                match fits(mid) {
+                    Ok(b) => (hi, best) = (mid, b),
+                    Err(_) => lo = mid,
+                }
+            }
+            return Ok(traded(best, &last_only, hi, None));
         }
         // Step 4: scale every share, the last ones too, the link at the most relaxed bound.
         let pe = self.designed(m_low, relaxed);
