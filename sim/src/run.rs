@@ -550,7 +550,7 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
         } else {
             bound.iter().map(|r| r.sensing_kept).sum::<f64>() / bound.len() as f64
         },
-        hover_reserve_w: planner::mission::HOVER_POWER_HEADROOM * p.p_max,
+        hover_reserve_w: planner::hover::probe::HOVER_POWER_HEADROOM * p.p_max,
         hover_reserve_min_w: if hover_reserve_min_w.is_finite() {
             hover_reserve_min_w
         } else {
