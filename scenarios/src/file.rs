@@ -26,7 +26,7 @@
 //!                               # ("none" | "delayed" | "estimated"), csi_nmse_db,
 //!                               # outage_probability (the same keys in [monte_carlo])
 //! [planner]                     # optional: choices beyond the paper's method
-//! probed_hover_lengths = true   # P3 plans the hover lengths P6 will need (models::PlannerChoices)
+//! probed_hover_lengths = true   # P3 plans the hover lengths P6 needs for clusters too (models::PlannerChoices)
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables
