@@ -135,7 +135,7 @@ pub fn marcum_q1(a: f64, b: f64) -> f64 {
 /// `p` in (0, 1): Newton's method on `ln P(U ≤ b)`, whose derivative is the density over the
 /// probability, kept inside a bisection bracket. `None` for `p` outside (0, 1).
 pub fn marcum_q1_complement_inverse(a: f64, p: f64) -> Option<f64> {
-    if !(p > 0.0 && p < 1.0) || !a.is_finite() {
+    if !(p > 0.0 && p < 1.0 && a.is_finite()) {
         return None;
     }
     let a = a.abs();

@@ -56,7 +56,7 @@ fn a_fade_p_max_cannot_cover_is_traded_by_the_rule_and_reported() {
     let s = wave3_with_fading(ChannelState::Estimated, -200.0);
     let m = planner::plan(&s).unwrap();
     let deep = |n: usize| {
-        if n % 3 == 0 {
+        if n.is_multiple_of(3) {
             Complex64::new(1.0, 0.0)
         } else {
             Complex64::new(0.1f64.sqrt(), 0.0)
@@ -73,7 +73,7 @@ fn a_fade_p_max_cannot_cover_is_traded_by_the_rule_and_reported() {
             "slot {}: the budget is hardware",
             r.n
         );
-        if r.n % 3 == 0 {
+        if r.n.is_multiple_of(3) {
             continue;
         }
         assert!((r.fading_gain - 0.1).abs() < 1e-12);
