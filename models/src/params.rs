@@ -20,7 +20,9 @@ pub struct ParamError {
     pub allowed: String,
 }
 
-/// Geometry of the UAV's antenna array.
+/// Geometry of the UAV's antenna array. Every geometry has unit-modulus steering entries, so
+/// the closed forms in `M` ([`crate::thresholds`]: array gain `M` towards the USV, `M²` for a
+/// sensed target) hold for each with `M` = [`Params::antennas`] elements.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ArrayGeometry {
@@ -31,6 +33,37 @@ pub enum ArrayGeometry {
     /// A ULA along the x axis: the phase depends on the direction cosine `dx / dist`, which
     /// resolves azimuth. Off by default; an option for studies beyond the paper.
     Horizontal,
+    /// A uniform planar array of `x` by `y` elements at half a wavelength in the horizontal
+    /// plane, facing down: the phase of element `(i, j)` is `π (i u_x + j u_y)` with `u` the
+    /// unit vector from the UAV to the point, so it resolves both azimuth and elevation.
+    /// `x · y` must equal [`Params::antennas`]. A scenario file writes it
+    /// `array = "planar"`, `antennas_x = x`, `antennas_y = y` (see `scenarios`); in JSON it is
+    /// `{"planar": {"x": .., "y": ..}}`.
+    Planar {
+        /// Elements along the x axis.
+        x: usize,
+        /// Elements along the y axis.
+        y: usize,
+    },
+}
+
+impl ArrayGeometry {
+    /// The name a scenario file uses: `vertical`, `horizontal` or `planar`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ArrayGeometry::Vertical => "vertical",
+            ArrayGeometry::Horizontal => "horizontal",
+            ArrayGeometry::Planar { .. } => "planar",
+        }
+    }
+
+    /// A short label: `vertical`, `horizontal`, or `planar 2x2`.
+    pub fn label(&self) -> String {
+        match self {
+            ArrayGeometry::Planar { x, y } => format!("planar {x}x{y}"),
+            other => other.kind().to_string(),
+        }
+    }
 }
 
 /// Every parameter of the model. Field names are the scenario-file names.
@@ -41,7 +74,7 @@ pub struct Params {
     pub altitude: f64,
     /// M, number of UAV antennas.
     pub antennas: usize,
-    /// Array geometry (`"vertical"`, the paper's, or `"horizontal"`).
+    /// Array geometry (`"vertical"`, the paper's, `"horizontal"` or `"planar"`).
     pub array: ArrayGeometry,
     /// δ, slot length (s).
     pub slot: f64,
@@ -317,6 +350,32 @@ impl Params {
             64.0,
             "must be an integer in 1..=64",
         )?;
+        if let ArrayGeometry::Planar { x, y } = self.array {
+            range(
+                "antennas_x",
+                x as f64,
+                1.0,
+                64.0,
+                "must be an integer in 1..=64",
+            )?;
+            range(
+                "antennas_y",
+                y as f64,
+                1.0,
+                64.0,
+                "must be an integer in 1..=64",
+            )?;
+            if x * y != self.antennas {
+                return Err(ParamError {
+                    field: "antennas",
+                    value: self.antennas.to_string(),
+                    allowed: format!(
+                        "must equal antennas_x * antennas_y = {x} * {y} = {} with array = \"planar\"",
+                        x * y
+                    ),
+                });
+            }
+        }
         range("epsilon", self.epsilon, 1e-9, 0.5, "must be in [1e-9, 0.5]")?;
         range(
             "gamma_c",
@@ -405,5 +464,32 @@ mod tests {
             ..Params::default()
         };
         assert_eq!(bad.validate().unwrap_err().field, "p_max");
+    }
+
+    #[test]
+    fn a_planar_array_must_have_antennas_x_times_antennas_y_elements() {
+        let planar = |x, y, antennas| Params {
+            array: ArrayGeometry::Planar { x, y },
+            antennas,
+            ..Params::default()
+        };
+        planar(2, 2, 4).validate().unwrap();
+        planar(4, 4, 16).validate().unwrap();
+        planar(3, 1, 3).validate().unwrap();
+        let e = planar(2, 3, 4).validate().unwrap_err();
+        assert_eq!(e.field, "antennas");
+        assert!(e.allowed.contains("2 * 3 = 6"), "{e}");
+        assert_eq!(planar(0, 4, 0).validate().unwrap_err().field, "antennas");
+        assert_eq!(planar(0, 4, 4).validate().unwrap_err().field, "antennas_x");
+        assert_eq!(
+            planar(4, 65, 64).validate().unwrap_err().field,
+            "antennas_y"
+        );
+        // The product is bounded by the antenna count's own range.
+        assert_eq!(
+            planar(16, 16, 256).validate().unwrap_err().field,
+            "antennas"
+        );
+        assert_eq!(planar(2, 2, 4).array.label(), "planar 2x2");
     }
 }

@@ -144,6 +144,46 @@ mod tests {
     }
 
     #[test]
+    fn the_closed_forms_in_m_hold_for_every_array() {
+        // D_c and D_s invert mrt_comm_snr (gain M) and mrt_sensing_snr (gain M²); both must be
+        // what the channel model gives with MRT and MRC for any geometry of M elements.
+        let cases = [
+            (ArrayGeometry::Vertical, 4),
+            (ArrayGeometry::Horizontal, 4),
+            (ArrayGeometry::Planar { x: 2, y: 2 }, 4),
+            (ArrayGeometry::Planar { x: 4, y: 4 }, 16),
+            (ArrayGeometry::Planar { x: 3, y: 2 }, 6),
+        ];
+        let mut rng = StdRng::seed_from_u64(3);
+        for (array, antennas) in cases {
+            let params = Params {
+                array,
+                antennas,
+                ..Params::default()
+            };
+            params.validate().unwrap();
+            for _ in 0..50 {
+                let uav = Vector3::new(
+                    rng.random::<f64>() * 300.0,
+                    rng.random::<f64>() * 300.0,
+                    100.0,
+                );
+                let p = Vector2::new(rng.random::<f64>() * 300.0, rng.random::<f64>() * 300.0);
+                let a = steering(params.array, params.antennas, &uav, &on_water(&p));
+                let d = distance(&uav, &p);
+                let h = comm_channel(&params, &uav, &p, Complex64::new(1.0, 0.0));
+                let flying = flying_snr(&params, &h, &mrt_beam(&a, 5.0));
+                assert!((flying / mrt_comm_snr(&params, 5.0, d, 1.0) - 1.0).abs() < 1e-10);
+                let hk = sensing_channel(&params, &uav, &p);
+                let sensed = sensing_sinr(&params, &hk, &mrc_combiner(&a), &mrt_beam(&a, 5.0), &[]);
+                assert!((sensed / mrt_sensing_snr(&params, 5.0, d) - 1.0).abs() < 1e-10);
+                let mrc = sensing_sinr_mrc(&params, &uav, &p, &mrt_beam(&a, 5.0), &[]);
+                assert!((mrc / sensed - 1.0).abs() < 1e-10);
+            }
+        }
+    }
+
+    #[test]
     fn sensing_snr_straight_below_matches_spec() {
         let params = Params::default();
         let uav = Vector3::new(0.0, 0.0, 100.0);
