@@ -27,6 +27,12 @@
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables
 //! merge key by key (the extending file wins); arrays such as `obstacles` are replaced whole.
+//!
+//! The UAV's array is `[params] array = "vertical"` (the paper's, the default), `"horizontal"`,
+//! or `"planar"` with `antennas_x` and `antennas_y` (each 1..=64, both required): a planar array
+//! of `antennas_x * antennas_y` elements, which is then the antenna count `M`. `antennas` may be
+//! left out (it becomes the product) or given, and then must equal the product; `antennas_x` and
+//! `antennas_y` with another array are an error ([`planar_array`]).
 
 use crate::error::LoadError;
 use crate::layout::TargetLayout;
@@ -210,16 +216,82 @@ fn resolve(
     Ok(merged)
 }
 
+/// Rewrites the planar array's file keys of the `[params]` table of `scenario` into the form
+/// `models::Params` reads (`array = { planar = { x, y } }`, `antennas = x * y`). Returns whether
+/// it changed the table; an error is a one-line reason naming the field.
+fn planar_array(scenario: &mut toml::Table) -> Result<bool, String> {
+    let Some(toml::Value::Table(params)) = scenario.get_mut("params") else {
+        return Ok(false);
+    };
+    let planar = matches!(params.get("array"), Some(toml::Value::String(a)) if a == "planar");
+    let x = params.remove("antennas_x");
+    let y = params.remove("antennas_y");
+    if !planar {
+        if let Some(field) = [("antennas_x", &x), ("antennas_y", &y)]
+            .iter()
+            .find_map(|(f, v)| v.is_some().then_some(*f))
+        {
+            let array = params
+                .get("array")
+                .map_or("\"vertical\"".to_string(), |a| a.to_string());
+            return Err(format!(
+                "params.{field} is only used with array = \"planar\" (this file has array = {array})"
+            ));
+        }
+        return Ok(false);
+    }
+    let count = |field: &str, v: Option<toml::Value>| -> Result<i64, String> {
+        match v {
+            None => Err(format!(
+                "params.{field} is missing (required with array = \"planar\")"
+            )),
+            Some(toml::Value::Integer(n)) if (1..=64).contains(&n) => Ok(n),
+            Some(v) => Err(format!(
+                "params.{field} = {v}: must be an integer in 1..=64"
+            )),
+        }
+    };
+    let (x, y) = (count("antennas_x", x)?, count("antennas_y", y)?);
+    let m = x * y;
+    match params.get("antennas") {
+        None => {}
+        Some(toml::Value::Integer(a)) if *a == m => {}
+        Some(a) => {
+            return Err(format!(
+                "params.antennas = {a}: must equal antennas_x * antennas_y = {x} * {y} = {m} with \
+                 array = \"planar\" (or be left out)"
+            ));
+        }
+    }
+    params.insert("antennas".into(), toml::Value::Integer(m));
+    let mut dims = toml::Table::new();
+    dims.insert("x".into(), toml::Value::Integer(x));
+    dims.insert("y".into(), toml::Value::Integer(y));
+    let mut array = toml::Table::new();
+    array.insert("planar".into(), toml::Value::Table(dims));
+    params.insert("array".into(), toml::Value::Table(array));
+    Ok(true)
+}
+
 /// Parses scenario text. `file` names it in errors.
 pub(crate) fn parse(text: &str, file: &str, origin: &Origin<'_>) -> Result<Definition, LoadError> {
     let parse_err = |text: Option<&str>, e: toml::de::Error| LoadError::Parse {
         file: file.to_string(),
         message: toml_message(text, &e),
     };
-    let table: toml::Table = text.parse().map_err(|e| parse_err(Some(text), e))?;
+    let invalid = |message: String| LoadError::Invalid {
+        file: file.to_string(),
+        message,
+    };
+    let mut table: toml::Table = text.parse().map_err(|e| parse_err(Some(text), e))?;
     let raw: RawScenario = if table.contains_key("extends") {
-        let merged = resolve(file, table, origin, 0)?;
+        let mut merged = resolve(file, table, origin, 0)?;
+        planar_array(&mut merged).map_err(invalid)?;
         toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e| parse_err(None, e))?
+    } else if planar_array(&mut table).map_err(invalid)? {
+        toml::Value::Table(table)
             .try_into()
             .map_err(|e| parse_err(None, e))?
     } else {
