@@ -76,6 +76,16 @@ pub fn write(
         &serde_json::json!({ "scenario": s.name, "methods": table }),
     )
     .map_err(|e| e.to_string())?;
+    write_svg(def, results, &out.join("compare.svg"))
+}
+
+/// Draws the methods' planned trajectories side by side (`compare.svg`) at `path`.
+pub fn write_svg(
+    def: &Definition,
+    results: &[(Method, Mission, VerifyReport)],
+    path: &Path,
+) -> Result<(), String> {
+    let s = &def.scenario;
     let panels: Vec<(String, &planner::plan::Plan, Vec<Track<'_>>)> = results
         .iter()
         .map(|(m, mission, r)| {
@@ -86,7 +96,7 @@ pub fn write(
             )
         })
         .collect();
-    top_view_panels(&out.join("compare.svg"), s, &panels)
+    top_view_panels(path, s, &panels)
 }
 
 /// The comparison table for the terminal.

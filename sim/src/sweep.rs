@@ -633,8 +633,13 @@ pub struct Outcome {
     pub plan_ms: f64,
 }
 
-/// Plans and verifies one point.
+/// Plans and verifies one point; the plan is kept for the top-view studies.
 pub fn run_point(study: Study, base_name: &str, p: &Point) -> Outcome {
+    plan_point(study, base_name, p, matches!(study, Study::Wave | Study::K))
+}
+
+/// Plans and verifies one point, keeping the plan in the outcome when `keep_plan` is set.
+pub fn plan_point(study: Study, base_name: &str, p: &Point, keep_plan: bool) -> Outcome {
     let s = &p.scenario;
     let failed = |e: String| Outcome {
         rows: vec![Row::failed(p, base_name, e)],
@@ -697,10 +702,9 @@ pub fn run_point(study: Study, base_name: &str, p: &Point) -> Outcome {
             });
         }
     }
-    let keep = matches!(study, Study::Wave | Study::K);
     Outcome {
         rows,
-        plan: keep.then(|| (s.clone(), mission.plan)),
+        plan: keep_plan.then(|| (s.clone(), mission.plan)),
         plan_ms,
     }
 }
@@ -826,8 +830,8 @@ const PALETTE: [RGBColor; 6] = [
 ];
 
 /// Line plots: one panel per distinct `panel` of the figure, stacked; a min-max band where a
-/// point averages several rows.
-fn draw_lines(path: &Path, fig: &Figure, scenario: &str) -> Result<(), String> {
+/// point averages several rows. `scenario` names the base scenario in the titles.
+pub fn draw_lines(path: &Path, fig: &Figure, scenario: &str) -> Result<(), String> {
     let mut panels: Vec<&str> = Vec::new();
     for s in &fig.series {
         if !panels.contains(&s.panel.as_str()) {
