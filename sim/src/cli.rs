@@ -32,8 +32,28 @@ pub enum Command {
     MonteCarlo(MonteCarloArgs),
     /// Parameter studies of the paper's Section VI: write `<study>.csv` and `<study>.svg`.
     Sweep(SweepArgs),
+    /// The paper's Section VI findings under four arrays (vertical, horizontal, planar 2x2 and
+    /// 4x4): plan and verify what each needs, write `findings.md` and `findings.json`.
+    Findings(FindingsArgs),
     /// List the built-in scenarios.
     List,
+}
+
+/// Arguments of `findings`.
+#[derive(Debug, Clone, Args)]
+pub struct FindingsArgs {
+    /// Output folder: `findings.md`, `findings.json` and the pictures of the best array.
+    #[arg(long, value_name = "DIR", default_value = "out/findings")]
+    pub out: PathBuf,
+    /// Worker threads [default: the machine's cores].
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub jobs: Option<u32>,
+    /// The tests' small configuration: the default layout only, each sweep at its ends.
+    #[arg(long)]
+    pub quick: bool,
+    /// Only these arrays, comma-separated: vertical, horizontal, planar-2x2, planar-4x4.
+    #[arg(long, value_name = "NAME,..", value_delimiter = ',')]
+    pub arrays: Option<Vec<String>>,
 }
 
 /// Arguments of `monte-carlo`.

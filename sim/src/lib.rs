@@ -3,6 +3,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod findings;
 pub mod job;
 pub mod monte_carlo;
 pub mod output;

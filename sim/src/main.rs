@@ -18,6 +18,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run(&args),
         Some(Command::Plan(args)) => plan(&args),
         Some(Command::Sweep(args)) => sweep(&args),
+        Some(Command::Findings(args)) => findings(&args),
         None => run(&cli.run),
     }
 }
@@ -226,6 +227,63 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
             &format!("every point failed in: {}", empty.join(", ")),
         )
     }
+}
+
+fn findings(args: &sim::cli::FindingsArgs) -> ExitCode {
+    use sim::findings::{ArrayCase, Config, measure, table, write, write_pictures};
+    let mut config = if args.quick {
+        Config::quick()
+    } else {
+        Config::full()
+    };
+    if let Some(names) = &args.arrays {
+        let mut arrays = Vec::new();
+        for n in names {
+            match ArrayCase::by_name(n.trim()) {
+                Some(a) => arrays.push(a),
+                None => {
+                    return fail(
+                        EXIT_BAD_INPUT,
+                        &format!(
+                            "--arrays: unknown array `{n}`; allowed: vertical, horizontal, planar-2x2, planar-4x4"
+                        ),
+                    );
+                }
+            }
+        }
+        config.arrays = arrays;
+    }
+    let base = match scenarios::builtin("paper-default") {
+        Ok(d) => d,
+        Err(e) => return fail(EXIT_FAILED, &e.to_string()),
+    };
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let t = std::time::Instant::now();
+    let measured = match measure(&base, &config, jobs, true) {
+        Ok(m) => m,
+        Err(e) => return fail(EXIT_FAILED, &e),
+    };
+    let secs = t.elapsed().as_secs_f64();
+    let table = table(&measured, &base.scenario.name);
+    print!("{}{}", table.summary(), measured.timing());
+    if let Err(e) = write(&table, &args.out) {
+        return fail(EXIT_FAILED, &e);
+    }
+    let pictures = match write_pictures(&base, &measured, &table, &args.out) {
+        Ok(p) => p,
+        Err(e) => return fail(EXIT_FAILED, &e),
+    };
+    println!(
+        "{} plans in {secs:.1} s ({jobs} jobs); the claims hold best under the {} array",
+        measured.plans, table.best_array
+    );
+    let mut files = vec!["findings.md".to_string(), "findings.json".to_string()];
+    files.extend(pictures);
+    println!("wrote {}/{{{}}}", args.out.display(), files.join(", "));
+    ExitCode::SUCCESS
 }
 
 fn compare(args: &sim::cli::ScenarioArgs) -> ExitCode {
