@@ -1,0 +1,68 @@
+//! `sim findings`: every row that holds in the committed table (`docs/findings.json`, written by
+//! `sim findings --out docs`) holds again, for each array, in the small configuration
+//! (`Config::quick`: the default layout, each sweep at its ends). The direction is pinned, not the
+//! digits. After a planner change, regenerate the table (README, "The paper's findings under
+//! four arrays") and these tests pin whatever holds then.
+
+use sim::findings::{ArrayCase, Config, Finding, holding_rows, measure, table};
+mod common;
+use common::sim;
+
+/// The rows that hold per array in the committed table.
+fn pinned(array: &str) -> Vec<Finding> {
+    let json = include_str!("../../docs/findings.json");
+    let all = holding_rows(json).expect("docs/findings.json reads");
+    all.get(array)
+        .cloned()
+        .unwrap_or_else(|| panic!("docs/findings.json has no column `{array}`"))
+}
+
+/// Measures the pinned rows of one array in the quick configuration and checks each holds.
+fn reproduce(array: &str) {
+    let rows = pinned(array);
+    assert!(!rows.is_empty(), "{array}: nothing pinned");
+    let mut config = Config::quick();
+    config.arrays = vec![ArrayCase::by_name(array).unwrap()];
+    config.findings = rows;
+    let base = scenarios::builtin("paper-default").unwrap();
+    let m = measure(&base, &config, 2, false).unwrap();
+    let t = table(&m, "paper-default");
+    let broken: Vec<String> = t
+        .rows
+        .iter()
+        .filter(|r| !r.arrays[array].holds)
+        .map(|r| format!("{}: {}", r.id, r.arrays[array].ours))
+        .collect();
+    assert!(
+        broken.is_empty(),
+        "{array}: rows of docs/findings.json that no longer hold: {broken:?}"
+    );
+}
+
+#[test]
+fn the_vertical_arrays_findings_hold() {
+    reproduce("vertical");
+}
+
+#[test]
+fn the_horizontal_arrays_findings_hold() {
+    reproduce("horizontal");
+}
+
+#[test]
+fn the_planar_2x2_arrays_findings_hold() {
+    reproduce("planar-2x2");
+}
+
+#[test]
+fn the_planar_4x4_arrays_findings_hold() {
+    reproduce("planar-4x4");
+}
+
+#[test]
+fn an_unknown_array_is_exit_code_2() {
+    let out = sim(&["findings", "--arrays", "vertical,round"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("round") && err.contains("planar-4x4"), "{err}");
+}
