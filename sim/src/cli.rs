@@ -137,7 +137,9 @@ pub struct SweepArgs {
 /// `monte-carlo merge`.
 #[derive(Debug, Clone, Subcommand)]
 pub enum MergeCommand {
-    /// Merge the `runs.csv` of shard folders into one study.
+    /// Merge the `runs.csv` of shard folders into one study. Every shard must be given and
+    /// finished: otherwise nothing is written, and the exit status is 1 with each missing or
+    /// unfinished shard named.
     Merge {
         /// Shard output folders.
         #[arg(required = true)]
@@ -176,8 +178,8 @@ pub struct ScenarioArgs {
     /// Output folder [default: out/<scenario>].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Plan with the scenario choice `[planner] probed_hover_lengths = true`: P3 plans the hover
-    /// lengths P6 will need (lower energy, about twice the planning time; see the README).
+    /// Plan with the scenario choice `[planner] probed_hover_lengths = true`: P3 also plans the
+    /// hover lengths P6 will need for clusters, and for the baselines (see the README).
     #[arg(long)]
     pub probed_hover_lengths: bool,
 }
