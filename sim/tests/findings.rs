@@ -1,20 +1,22 @@
-//! `sim findings`: every row that holds in the committed table (`docs/findings.json`, written by
-//! `sim findings --out docs`) holds again, for each array, in the small configuration
-//! (`Config::quick`: the default layout, each sweep at its ends). The direction is pinned, not the
-//! digits. After a planner change, regenerate the table (README, "The paper's findings under
+//! `sim findings`: every row that holds in the committed small table (`docs/findings-quick.json`,
+//! written by `sim findings --quick --out <dir>`: the default layout, each sweep at its ends)
+//! holds again, for each array. The direction is pinned, not the digits. The full table
+//! (`docs/findings.json`, five and three layouts) takes minutes in release and is not re-run
+//! here; its rows that hold on the means but not on the default layout alone are named in the
+//! README. After a planner change, regenerate both tables (README, "The paper's findings under
 //! four arrays") and these tests pin whatever holds then.
 
 use sim::findings::{ArrayCase, Config, Finding, holding_rows, measure, table};
 mod common;
 use common::sim;
 
-/// The rows that hold per array in the committed table.
+/// The rows that hold per array in the committed small table.
 fn pinned(array: &str) -> Vec<Finding> {
-    let json = include_str!("../../docs/findings.json");
-    let all = holding_rows(json).expect("docs/findings.json reads");
+    let json = include_str!("../../docs/findings-quick.json");
+    let all = holding_rows(json).expect("docs/findings-quick.json reads");
     all.get(array)
         .cloned()
-        .unwrap_or_else(|| panic!("docs/findings.json has no column `{array}`"))
+        .unwrap_or_else(|| panic!("docs/findings-quick.json has no column `{array}`"))
 }
 
 /// Measures the pinned rows of one array in the quick configuration and checks each holds.
@@ -35,7 +37,7 @@ fn reproduce(array: &str) {
         .collect();
     assert!(
         broken.is_empty(),
-        "{array}: rows of docs/findings.json that no longer hold: {broken:?}"
+        "{array}: rows of docs/findings-quick.json that no longer hold: {broken:?}"
     );
 }
 
