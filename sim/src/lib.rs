@@ -8,6 +8,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod findings;
 pub mod job;
 pub mod link;
 pub mod monte_carlo;
