@@ -298,30 +298,14 @@ fn walk(edges: &[(usize, usize)], x: &[f64], n: usize) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::hover::order::held_karp;
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::hover::order::test_matrices::{Lcg, random_matrix};
 
     #[test]
     fn branch_and_cut_equals_held_karp() {
         let mut rng = Lcg(23);
         for trial in 0..12 {
             let n = 5 + trial;
-            let cost: Vec<Vec<f64>> = (0..n)
-                .map(|i| {
-                    (0..n)
-                        .map(|j| if i == j { 0.0 } else { 1.0 + 99.0 * rng.next() })
-                        .collect()
-                })
-                .collect();
+            let cost = random_matrix(&mut rng, n);
             let hk = path_cost(&cost, &held_karp(&cost));
             let start: Vec<usize> = (0..n).collect();
             let exact = solve(&cost, &start).unwrap();

@@ -518,14 +518,14 @@ fn hungarian(a: &[Vec<f64>]) -> f64 {
     (1..=n).map(|j| a[p[j] - 1][j - 1]).sum()
 }
 
+/// Seeded random cost matrices for the order modules' tests.
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use models::Current;
+pub(crate) mod test_matrices {
+    /// A linear congruential generator of uniform numbers in [0, 1).
+    pub(crate) struct Lcg(pub(crate) u64);
 
-    struct Lcg(u64);
     impl Lcg {
-        fn next(&mut self) -> f64 {
+        pub(crate) fn next(&mut self) -> f64 {
             self.0 = self
                 .0
                 .wrapping_mul(6364136223846793005)
@@ -534,7 +534,8 @@ mod tests {
         }
     }
 
-    fn random_matrix(rng: &mut Lcg, n: usize) -> Vec<Vec<f64>> {
+    /// An `n` by `n` asymmetric matrix with a zero diagonal and entries uniform in [1, 100).
+    pub(crate) fn random_matrix(rng: &mut Lcg, n: usize) -> Vec<Vec<f64>> {
         (0..n)
             .map(|i| {
                 (0..n)
@@ -543,6 +544,13 @@ mod tests {
             })
             .collect()
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_matrices::{Lcg, random_matrix};
+    use super::*;
+    use models::Current;
 
     fn permutations(items: &mut Vec<usize>, k: usize, out: &mut Vec<Vec<usize>>) {
         if k == items.len() {

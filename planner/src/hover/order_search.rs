@@ -375,17 +375,7 @@ fn run(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::hover::order::held_karp;
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::hover::order::test_matrices::{Lcg, random_matrix};
 
     fn brute(cost: &[Vec<f64>], seq: &[usize]) -> f64 {
         path_cost(cost, seq)
@@ -395,13 +385,7 @@ mod tests {
     fn every_move_is_priced_exactly() {
         let mut rng = Lcg(7);
         let n = 12;
-        let cost: Vec<Vec<f64>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| if i == j { 0.0 } else { 1.0 + 99.0 * rng.next() })
-                    .collect()
-            })
-            .collect();
+        let cost = random_matrix(&mut rng, n);
         let seq: Vec<usize> = (0..n).collect();
         let path = Path::new(&cost, seq.clone());
         let base = path.total();
