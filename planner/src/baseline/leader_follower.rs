@@ -11,10 +11,9 @@
 
 use crate::hover::HoverPlan;
 use crate::hover::cluster::cluster;
-use crate::hover::plan::{HoverOptions, finish, prepare};
+use crate::hover::plan::{HoverOptions, fixed_hover_plan};
 use crate::hover::refine::RefineError;
 use models::{CurrentField, Scenario};
-use std::time::Instant;
 
 /// The hover plan: Algorithm 1's clusters, in the order of least UAV energy (the UAV's TSPN:
 /// no USV term, no current), held at their centroids.
@@ -22,20 +21,8 @@ pub fn hover_plan(
     scenario: &Scenario,
     current: &dyn CurrentField,
 ) -> Result<HoverPlan, RefineError> {
-    let mut options = HoverOptions {
-        fixed_hover: true,
-        ..HoverOptions::default()
-    };
+    let mut options = HoverOptions::default();
     options.order.usv_weight = 0.0;
     let clustering = cluster(&scenario.params, &scenario.targets, &options.cluster);
-    let prepared = prepare(
-        scenario,
-        current,
-        &options,
-        clustering,
-        false,
-        Instant::now(),
-    )
-    .probed_if_chosen(scenario, current, &options)?;
-    finish(scenario, current, &options, prepared)
+    fixed_hover_plan(scenario, current, &options, clustering)
 }

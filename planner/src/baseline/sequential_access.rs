@@ -6,29 +6,15 @@
 
 use crate::hover::HoverPlan;
 use crate::hover::cluster::one_per_target;
-use crate::hover::plan::{HoverOptions, finish, prepare};
+use crate::hover::plan::{HoverOptions, fixed_hover_plan};
 use crate::hover::refine::RefineError;
 use models::{CurrentField, Scenario};
-use std::time::Instant;
 
 /// The hover plan: one hover point straight above every target, held there.
 pub fn hover_plan(
     scenario: &Scenario,
     current: &dyn CurrentField,
 ) -> Result<HoverPlan, RefineError> {
-    let options = HoverOptions {
-        fixed_hover: true,
-        ..HoverOptions::default()
-    };
     let clustering = one_per_target(&scenario.targets);
-    let prepared = prepare(
-        scenario,
-        current,
-        &options,
-        clustering,
-        false,
-        Instant::now(),
-    )
-    .probed_if_chosen(scenario, current, &options)?;
-    finish(scenario, current, &options, prepared)
+    fixed_hover_plan(scenario, current, &HoverOptions::default(), clustering)
 }

@@ -539,6 +539,31 @@ fn assemble(
     }
 }
 
+/// The hover plan of `clustering` with its hover points held at their starts (`fixed_hover`:
+/// the baselines, whose UAV path is given), P3 given P6's hover lengths when the scenario
+/// chooses it ([`Prepared::probed_if_chosen`]).
+pub fn fixed_hover_plan(
+    scenario: &Scenario,
+    current: &dyn CurrentField,
+    options: &HoverOptions,
+    clustering: Clustering,
+) -> Result<HoverPlan, RefineError> {
+    let options = HoverOptions {
+        fixed_hover: true,
+        ..*options
+    };
+    let prepared = prepare(
+        scenario,
+        current,
+        &options,
+        clustering,
+        false,
+        Instant::now(),
+    )
+    .probed_if_chosen(scenario, current, &options)?;
+    finish(scenario, current, &options, prepared)
+}
+
 /// The hover plan at P3's starting point with every flying leg timed for least energy
 /// ([`super::refine::timed_initial_point`]), without running P3: the search's screen.
 pub fn start_plan(
