@@ -9,13 +9,14 @@ pub mod hover;
 pub mod mission;
 pub mod mpc;
 pub mod plan;
+pub mod progress;
 mod queue;
 pub mod sca;
 pub mod stage;
 pub mod verify;
 
-pub use baseline::plan_method;
+pub use baseline::{plan_method, plan_method_with_progress};
 pub use hover::{HoverPlan, plan_hover};
-pub use mission::{Mission, PlanError, plan};
+pub use mission::{Mission, PlanError, plan, plan_with_progress};
 pub use plan::{Method, Plan};
 pub use verify::{VerifyReport, verify};

@@ -9,6 +9,7 @@ use crate::hover::probe::{
 };
 use crate::hover::refine::RefineError;
 use crate::plan::{Beam, EnergySplit, Method, Mode, Plan, Slot};
+use crate::progress::{Progress, Silent};
 use crate::sca::ScaReport;
 use crate::stage::flying::{FlyingSolution, FlyingStage};
 use crate::stage::hovering::{AlternationReport, HOVER_EXCESS_TOLERANCE, HoverError};
@@ -154,10 +155,22 @@ type Attempt = (Option<f64>, Result<Mission, PlanError>);
 /// ([`crate::hover::search`]) are optimized (in parallel) and the complete plan of least energy
 /// is kept; the others are reported in [`Mission::candidates`].
 pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
+    plan_with_progress(scenario, &Silent)
+}
+
+/// [`plan`], telling `progress` each phase as it starts and each step as it ends.
+pub fn plan_with_progress(
+    scenario: &Scenario,
+    progress: &dyn Progress,
+) -> Result<Mission, PlanError> {
     let t0 = Instant::now();
     let p = &scenario.params;
-    let list =
-        crate::hover::search::candidates(scenario, &scenario.current, &HoverOptions::default())?;
+    let list = crate::hover::search::candidates(
+        scenario,
+        &scenario.current,
+        &HoverOptions::default(),
+        progress,
+    )?;
     // P3 ignores the sensing beams' interference with the link (SPEC.md section 7), so hovers
     // it plans too short are lengthened by the stages; the P6 probe finds most of that cheaply
     // and, added to P3's estimate, ranks the candidates far closer to their planned energies.
@@ -192,6 +205,7 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
     });
     let mut probed: Vec<Option<Vec<Option<usize>>>> = vec![None; list.len()];
     let mut least = f64::INFINITY;
+    progress.phase("P6 probes of the refined candidates", list.len());
     for chunk in by_estimate.chunks(rayon::current_num_threads().max(1)) {
         let chunk: Vec<usize> = chunk
             .iter()
@@ -203,7 +217,11 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         }
         let done: Vec<(usize, Vec<Option<usize>>)> = chunk
             .par_iter()
-            .map(|&i| (i, probe(i, &[], least, true)))
+            .map(|&i| {
+                let x = probe(i, &[], least, true);
+                progress.advance(1);
+                (i, x)
+            })
             .collect();
         for (i, x) in done {
             if complete(i, &x) && hopeless(&x).is_none() {
@@ -271,14 +289,24 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
             list[i].hover.clone(),
             cap,
             Some(&x),
+            progress,
         );
         (Some(figure_j), r)
     };
+    let stage_count = |i: usize| 2 * list[i].hover.points.len() + 1;
     let mut results: Vec<Option<Result<Mission, PlanError>>> = vec![None; list.len()];
     let mut figures: Vec<Option<f64>> = vec![None; list.len()];
     let mut cap: Option<f64> = None;
     let mut next = 0;
     while next < order.len() && cap.is_none() {
+        progress.phase(
+            &format!(
+                "stages (P4, P5) of candidate {} of {}",
+                next + 1,
+                order.len()
+            ),
+            stage_count(order[next]),
+        );
         let (f, r) = attempt(order[next], None);
         if let Ok(m) = &r {
             cap = Some(m.plan.energy_kj.total * 1e3);
@@ -287,6 +315,10 @@ pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
         figures[order[next]] = f;
         next += 1;
     }
+    progress.phase(
+        "stages (P4, P5) of the other candidates, under the best plan's energy",
+        order[next..].iter().map(|&i| stage_count(i)).sum(),
+    );
     let rest: Vec<(usize, Attempt)> = order[next..]
         .par_iter()
         .map(|&i| (i, attempt(i, cap)))
@@ -441,7 +473,7 @@ pub fn plan_stages(
     method: Method,
     hover: HoverPlan,
 ) -> Result<Mission, PlanError> {
-    plan_stages_capped(scenario, current, method, hover, None, None)
+    plan_stages_capped(scenario, current, method, hover, None, None, &Silent)
 }
 
 /// The probed extra slots of a plan about to be planned, with each hover of two or more
@@ -501,7 +533,8 @@ enum Solved {
 /// (a hover lengthened beyond its probe) is solved again at its real start, so the plan is the
 /// one the sequential order gives. Under a cap they are solved a few at a time (as many as
 /// there are threads) and checked in order, to stop early; a hover that needed lengthening is
-/// solved again in order, with the cap checked at each length.
+/// solved again in order, with the cap checked at each length. Each stage solved counts one
+/// step of `progress`'s current phase.
 pub fn plan_stages_capped(
     scenario: &Scenario,
     current: &dyn CurrentField,
@@ -509,6 +542,7 @@ pub fn plan_stages_capped(
     mut hover: HoverPlan,
     cap_j: Option<f64>,
     probed: Option<&[usize]>,
+    progress: &dyn Progress,
 ) -> Result<Mission, PlanError> {
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
@@ -629,7 +663,9 @@ pub fn plan_stages_capped(
         });
         let all: Vec<usize> = (0..starts.len()).collect();
         crate::queue::in_priority_order(all, &longest_first, |j| {
-            Some(solve(j, starts[j], &|_| None))
+            let r = solve(j, starts[j], &|_| None);
+            progress.advance(1);
+            Some(r)
         })
     } else {
         (0..starts.len()).map(|_| None).collect()
@@ -684,6 +720,9 @@ pub fn plan_stages_capped(
             Some(r) if usable(&r) => r,
             _ => solve(job, first_n, &lengthened),
         }?;
+        if cap_j.is_some() {
+            progress.advance(1);
+        }
         match solved {
             Solved::Flying(sol, ms) => {
                 flying_slots(scenario, current, e, &sol, first_n, &mut slots);
@@ -841,6 +880,44 @@ mod tests {
     }
 
     #[test]
+    fn progress_names_every_phase_in_order_and_counts_its_steps() {
+        let s = scenarios::builtin("paper-default").unwrap().scenario;
+        let recorder = crate::progress::record::Recorder::default();
+        let m = plan_with_progress(&s, &recorder).unwrap();
+        let phases = recorder.0.into_inner().unwrap();
+        let names: Vec<&str> = phases.iter().map(|p| p.0.as_str()).collect();
+        let at = |prefix: &str| {
+            names
+                .iter()
+                .position(|n| n.starts_with(prefix))
+                .unwrap_or_else(|| panic!("no phase {prefix}: {names:?}"))
+        };
+        let order = [
+            at("clustering"),
+            at("ordering"),
+            at("screening"),
+            at("P6 probes of the best"),
+            at("P3 refinement"),
+            at("P6 probes of the refined"),
+            at("stages (P4, P5) of candidate 1"),
+        ];
+        assert!(order.windows(2).all(|w| w[0] < w[1]), "{names:?}");
+        for (name, total, done) in &phases {
+            assert!(done <= total, "{name}: {done} of {total}");
+        }
+        // Every P3 job and every quick order ends; the first candidate's stages all count.
+        let (_, total, done) = &phases[at("P3 refinement")];
+        assert_eq!(done, total);
+        assert!(*total >= 3, "one target per hover point has three jobs");
+        let (_, total, done) = &phases[at("ordering")];
+        assert_eq!(done, total);
+        let first = &phases[at("stages (P4, P5) of candidate 1")];
+        assert_eq!(first.1, first.2, "{first:?}");
+        // And progress changes nothing: the plan is the silent one.
+        assert_eq!(m.plan.slots, plan(&s).unwrap().plan.slots);
+    }
+
+    #[test]
     fn the_remaining_bound_is_below_what_the_plan_spends() {
         for name in ["paper-default", "wave3", "k32"] {
             let s = scenarios::builtin(name).unwrap().scenario;
@@ -878,7 +955,16 @@ mod tests {
         let s = scenarios::builtin("wave3").unwrap().scenario;
         let hover = crate::hover::plan_hover(&s, &HoverOptions::default()).unwrap();
         let run = |cap| {
-            plan_stages_capped(&s, &s.current, Method::Proposed, hover.clone(), cap, None).unwrap()
+            plan_stages_capped(
+                &s,
+                &s.current,
+                Method::Proposed,
+                hover.clone(),
+                cap,
+                None,
+                &Silent,
+            )
+            .unwrap()
         };
         let (parallel, sequential) = (run(None), run(Some(1e12)));
         assert_eq!(parallel.plan.slots, sequential.plan.slots);

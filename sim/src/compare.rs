@@ -35,7 +35,10 @@ pub fn compare(def: &Definition) -> Result<Vec<(Method, Mission, VerifyReport)>,
     Method::ALL
         .iter()
         .map(|&m| {
-            let mission = planner::plan_method(s, m).map_err(|e| format!("{}: {e}", m.name()))?;
+            let progress = crate::progress::TerminalProgress::new(true);
+            let mission = planner::plan_method_with_progress(s, m, &progress)
+                .map_err(|e| format!("{}: {e}", m.name()))?;
+            drop(progress);
             let report = planner::verify(s, &mission.plan);
             Ok((m, mission, report))
         })

@@ -30,7 +30,10 @@ pub struct JobResult {
 /// says so) and the plots into `out`.
 pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult, String> {
     let s = &def.scenario;
-    let mission = planner::plan(s).map_err(|e| e.to_string())?;
+    let mission = {
+        let progress = crate::progress::TerminalProgress::new(true);
+        planner::plan_with_progress(s, &progress).map_err(|e| e.to_string())?
+    };
     let verify = planner::verify(s, &mission.plan);
     let options = RunOptions {
         replan: !args.no_replan,

@@ -14,6 +14,7 @@ pub mod link;
 pub mod monte_carlo;
 pub mod output;
 pub mod plots;
+pub mod progress;
 #[cfg(feature = "recording")]
 pub mod record;
 pub mod report;

@@ -353,7 +353,10 @@ fn plan(args: &PlanArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Stage::Full => {
-            let mission = match planner::plan_method(s, args.method.into()) {
+            let progress = sim::progress::TerminalProgress::new(true);
+            let planned = planner::plan_method_with_progress(s, args.method.into(), &progress);
+            drop(progress);
+            let mission = match planned {
                 Ok(m) => m,
                 Err(e) => return fail(EXIT_FAILED, &e.to_string()),
             };

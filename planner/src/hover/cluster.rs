@@ -300,16 +300,14 @@ fn capacitated_kmeans(
     let k = targets.len();
     let mut cents: Vec<Vector2<f64>> = Vec::with_capacity(e);
     cents.push(targets[((rng.next_f64() * k as f64) as usize).min(k - 1)]);
+    // Each target's squared distance to its nearest centre so far, updated with each new
+    // centre (the minimum over all of them, as k-means++ defines it, in O(K) per centre).
+    let mut d2: Vec<f64> = vec![f64::INFINITY; k];
     while cents.len() < e {
-        let d2: Vec<f64> = targets
-            .iter()
-            .map(|t| {
-                cents
-                    .iter()
-                    .map(|c| (t - c).norm_squared())
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
+        let newest = cents[cents.len() - 1];
+        for (d, t) in d2.iter_mut().zip(targets) {
+            *d = d.min((t - newest).norm_squared());
+        }
         let total: f64 = d2.iter().sum();
         let pick = if total > 0.0 {
             let mut r = rng.next_f64() * total;
@@ -333,9 +331,13 @@ fn capacitated_kmeans(
         let changed = next != assignment;
         assignment = next;
         let mut fresh = centroids(targets, &assignment, e);
+        let mut members = vec![0usize; e];
+        for &c in &assignment {
+            members[c] += 1;
+        }
         // An empty cluster takes the target farthest from its own centroid.
         for c in 0..e {
-            if !assignment.contains(&c) {
+            if members[c] == 0 {
                 let far = (0..k)
                     .max_by(|&a, &b| {
                         let da = (targets[a] - fresh[assignment[a]]).norm_squared();
@@ -366,16 +368,17 @@ fn assign_with_capacity(targets: &[Vector2<f64>], cents: &[Vector2<f64>], z: usi
                 .unwrap_or(0)
         })
         .collect();
-    let mut count = vec![0usize; e];
-    for &c in &assignment {
-        count[c] += 1;
+    // Every cluster's members in increasing order (so that ties go as in a scan of all targets).
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); e];
+    for (t, &c) in assignment.iter().enumerate() {
+        members[c].push(t);
     }
     for c in 0..e {
-        while count[c] > z {
+        while members[c].len() > z {
             // The member whose move to a cluster with room costs least.
             let mut best: Option<(usize, usize, f64)> = None;
-            for t in (0..targets.len()).filter(|&t| assignment[t] == c) {
-                for o in (0..e).filter(|&o| o != c && count[o] < z) {
+            for &t in &members[c] {
+                for o in (0..e).filter(|&o| o != c && members[o].len() < z) {
                     let cost = dist(t, o) - dist(t, c);
                     if best.is_none_or(|(_, _, b)| cost < b) {
                         best = Some((t, o, cost));
@@ -384,8 +387,9 @@ fn assign_with_capacity(targets: &[Vector2<f64>], cents: &[Vector2<f64>], z: usi
             }
             let Some((t, o, _)) = best else { break };
             assignment[t] = o;
-            count[c] -= 1;
-            count[o] += 1;
+            members[c].retain(|&m| m != t);
+            let at = members[o].partition_point(|&m| m < t);
+            members[o].insert(at, t);
         }
     }
     assignment

@@ -307,22 +307,46 @@ pub fn lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
     assignment_lower_bound(cost).max(arborescence_lower_bound(cost, upper))
 }
 
+/// Above this many nodes, [`arborescence_lower_bound`]'s subgradient steps use each node's
+/// [`SPARSE_IN_EDGES`] cheapest in-edges (by reduced cost) and the root's edge to it, and the
+/// bound is evaluated on every edge at the best multipliers found.
+pub const SPARSE_ABOVE: usize = 100;
+
+/// In-edges per node of a sparse subgradient step.
+pub const SPARSE_IN_EDGES: usize = 12;
+
 /// Held-Karp style Lagrangian bound for the directed open path: a path from the start is a
 /// spanning arborescence rooted at the start in which every node but the end has out-degree 1.
 /// Relaxing the out-degree constraints with multipliers `π`,
 /// `L(π) = MSA(c_ij + π_i) − Σ_{i ≠ end} π_i` is a lower bound for every `π`; subgradient ascent
 /// on `π` tightens it. MSA is the minimum spanning arborescence (Chu-Liu/Edmonds).
+///
+/// Above [`SPARSE_ABOVE`] nodes the ascent runs on a sparse graph (each node's cheapest
+/// in-edges at the current `π`, and the root's, so that an arborescence exists): its MSA can
+/// only cost more than the full graph's, so its values steer the ascent but are not bounds. The
+/// bound returned is `L(π)` on every edge at the multipliers of the best sparse value and at the
+/// last ones, the larger: valid for any `π`, and equal to the sparse value whenever the sparse
+/// MSA is the full one (in `O(n²)` per step instead of `O(n²)` per contraction level: 1000
+/// nodes in about a second where the full ascent takes minutes).
 pub fn arborescence_lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
+    arborescence_bound(cost, upper, cost.len() > SPARSE_ABOVE)
+}
+
+/// [`arborescence_lower_bound`] with the sparse ascent or the full one.
+fn arborescence_bound(cost: &[Vec<f64>], upper: f64, sparse: bool) -> f64 {
     let n = cost.len();
     if n < 3 {
         return if n == 2 { cost[0][1] } else { 0.0 };
     }
     let end = n - 1;
-    let mut pi = vec![0.0; n];
-    let mut best = f64::NEG_INFINITY;
-    let mut lambda = 2.0;
-    let mut since_improved = 0;
-    for _ in 0..300 {
+    // L(π) with the MSA over `edges`, and the MSA's edges.
+    let value_of = |pi: &[f64], edges: &[(usize, usize, f64)]| {
+        let chosen = min_arborescence(n, 0, edges);
+        let total: f64 = chosen.iter().map(|&e| edges[e].2).sum();
+        let value = total - (0..n).filter(|&i| i != end).map(|i| pi[i]).sum::<f64>();
+        (value, chosen)
+    };
+    let full_edges = |pi: &[f64]| {
         let mut edges = Vec::with_capacity(n * n);
         for i in 0..n {
             for j in 1..n {
@@ -331,11 +355,43 @@ pub fn arborescence_lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
                 }
             }
         }
-        let chosen = min_arborescence(n, 0, &edges);
-        let total: f64 = chosen.iter().map(|&e| edges[e].2).sum();
-        let value = total - (0..n).filter(|&i| i != end).map(|i| pi[i]).sum::<f64>();
+        edges
+    };
+    let sparse_edges = |pi: &[f64]| {
+        let mut edges = Vec::with_capacity(n * (SPARSE_IN_EDGES + 1));
+        let mut into: Vec<(usize, f64)> = Vec::with_capacity(n);
+        for j in 1..n {
+            into.clear();
+            into.extend(
+                (1..n)
+                    .filter(|&i| i != j && i != end)
+                    .map(|i| (i, cost[i][j] + pi[i])),
+            );
+            let keep = SPARSE_IN_EDGES.min(into.len());
+            if keep < into.len() {
+                into.select_nth_unstable_by(keep, |a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+                into.truncate(keep);
+            }
+            edges.push((0, j, cost[0][j] + pi[0]));
+            edges.extend(into.iter().map(|&(i, w)| (i, j, w)));
+        }
+        edges
+    };
+    let mut pi = vec![0.0; n];
+    let mut best = f64::NEG_INFINITY;
+    let mut best_pi = pi.clone();
+    let mut lambda = 2.0;
+    let mut since_improved = 0;
+    for _ in 0..300 {
+        let edges = if sparse {
+            sparse_edges(&pi)
+        } else {
+            full_edges(&pi)
+        };
+        let (value, chosen) = value_of(&pi, &edges);
         if !best.is_finite() || value > best + 1e-12 * best.abs().max(1.0) {
             best = value;
+            best_pi.clone_from(&pi);
             since_improved = 0;
         } else {
             since_improved += 1;
@@ -360,12 +416,18 @@ pub fn arborescence_lower_bound(cost: &[Vec<f64>], upper: f64) -> f64 {
             pi[i] += step * g[i];
         }
     }
-    best
+    if !sparse {
+        return best;
+    }
+    let at_best = value_of(&best_pi, &full_edges(&best_pi)).0;
+    let at_last = value_of(&pi, &full_edges(&pi)).0;
+    at_best.max(at_last)
 }
 
 /// Chu-Liu/Edmonds minimum spanning arborescence of nodes `0..n` rooted at `root`; `edges` are
 /// `(from, to, weight)`. Returns the indices of the chosen edges (every node reachable from the
-/// root by construction of the complete graphs used here).
+/// root by construction of the complete graphs used here). Every cycle of the cheapest in-edges
+/// is contracted at once, so each level costs `O(E)` and few levels are needed.
 fn min_arborescence(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Vec<usize> {
     // Cheapest edge into every non-root node.
     let mut best_in: Vec<Option<usize>> = vec![None; n];
@@ -374,54 +436,60 @@ fn min_arborescence(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Vec
             best_in[v] = Some(k);
         }
     }
-    // Find a cycle among the chosen edges.
-    let mut color = vec![usize::MAX; n];
-    let mut cycle: Option<Vec<usize>> = None;
+    // Every cycle among the chosen edges (each node has at most one chosen in-edge, so the
+    // walks back from the nodes end at the root, at a node without one, or on a cycle).
+    const UNSEEN: usize = usize::MAX;
+    let mut walk = vec![UNSEEN; n];
+    let mut cycle_of = vec![UNSEEN; n];
+    let mut cycles: Vec<Vec<usize>> = Vec::new();
     for start in 0..n {
         let mut v = start;
-        let mut path = Vec::new();
-        while v != root && color[v] == usize::MAX {
-            color[v] = start;
-            path.push(v);
+        while v != root && walk[v] == UNSEEN {
+            walk[v] = start;
             match best_in[v] {
                 Some(e) => v = edges[e].0,
                 None => break,
             }
         }
-        if v != root && color[v] == start && best_in[v].is_some() {
-            let pos = path.iter().position(|&x| x == v).unwrap_or(0);
-            cycle = Some(path[pos..].to_vec());
-            break;
+        if v != root && walk[v] == start && cycle_of[v] == UNSEEN && best_in[v].is_some() {
+            // v is on a cycle first reached by this walk.
+            let mut cycle = vec![v];
+            cycle_of[v] = cycles.len();
+            let mut u = edges[best_in[v].expect("on a cycle")].0;
+            while u != v {
+                cycle_of[u] = cycles.len();
+                cycle.push(u);
+                u = edges[best_in[u].expect("on a cycle")].0;
+            }
+            cycles.push(cycle);
         }
     }
-    let Some(cycle) = cycle else {
+    if cycles.is_empty() {
         return best_in.into_iter().flatten().collect();
-    };
-    // Contract the cycle into one node `c` and recurse.
-    let mut in_cycle = vec![false; n];
-    for &v in &cycle {
-        in_cycle[v] = true;
     }
+    // Contract each cycle into one node and recurse.
     let mut map = vec![0usize; n];
     let mut next = 0;
     for v in 0..n {
-        if !in_cycle[v] {
+        if cycle_of[v] == UNSEEN {
             map[v] = next;
             next += 1;
         }
     }
-    let c = next;
-    for &v in &cycle {
-        map[v] = c;
+    for v in 0..n {
+        if cycle_of[v] != UNSEEN {
+            map[v] = next + cycle_of[v];
+        }
     }
-    let mut sub_edges = Vec::new();
-    let mut origin = Vec::new();
+    let m = next + cycles.len();
+    let mut sub_edges = Vec::with_capacity(edges.len());
+    let mut origin = Vec::with_capacity(edges.len());
     for (k, &(u, v, w)) in edges.iter().enumerate() {
         let (mu, mv) = (map[u], map[v]);
         if mu == mv {
             continue;
         }
-        let w2 = if in_cycle[v] {
+        let w2 = if cycle_of[v] != UNSEEN {
             w - edges[best_in[v].expect("cycle node")].2
         } else {
             w
@@ -429,15 +497,21 @@ fn min_arborescence(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Vec
         sub_edges.push((mu, mv, w2));
         origin.push(k);
     }
-    let sub = min_arborescence(c + 1, map[root], &sub_edges);
+    let sub = min_arborescence(m, map[root], &sub_edges);
     let mut chosen: Vec<usize> = sub.iter().map(|&e| origin[e]).collect();
-    let entering = chosen
-        .iter()
-        .find(|&&k| in_cycle[edges[k].1] && !in_cycle[edges[k].0]);
-    let entry = entering.map(|&k| edges[k].1);
-    for &v in &cycle {
-        if Some(v) != entry {
-            chosen.push(best_in[v].expect("cycle node"));
+    // Each cycle keeps its chosen edges but the one into the node where the arborescence enters.
+    let mut entry = vec![UNSEEN; cycles.len()];
+    for &k in &chosen {
+        let (u, v, _) = edges[k];
+        if cycle_of[v] != UNSEEN && cycle_of[u] != cycle_of[v] {
+            entry[cycle_of[v]] = v;
+        }
+    }
+    for (c, cycle) in cycles.iter().enumerate() {
+        for &v in cycle {
+            if v != entry[c] {
+                chosen.push(best_in[v].expect("cycle node"));
+            }
         }
     }
     chosen
@@ -685,6 +759,96 @@ mod tests {
         let seq = super::super::order_search::search(&cost);
         assert!((path_cost(&cost, &seq) - 61.0).abs() < 1e-9);
         assert!(assignment_lower_bound(&cost) <= 61.0 + 1e-9);
+    }
+
+    #[test]
+    fn the_min_arborescence_is_the_cheapest_choice_of_parents() {
+        let mut rng = Lcg(11);
+        for trial in 0..60 {
+            let n = 2 + trial % 6; // 2..=7 nodes: every choice of parents is enumerated
+            let cost = random_matrix(&mut rng, n);
+            let edges: Vec<(usize, usize, f64)> = (0..n)
+                .flat_map(|i| (1..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| (i, j, cost[i][j]))
+                .collect();
+            let chosen = min_arborescence(n, 0, &edges);
+            // An arborescence: one edge into every node but the root, every node reaches it.
+            assert_eq!(chosen.len(), n - 1, "trial {trial}");
+            let mut parent = vec![usize::MAX; n];
+            for &e in &chosen {
+                assert_eq!(parent[edges[e].1], usize::MAX, "trial {trial}: two parents");
+                parent[edges[e].1] = edges[e].0;
+            }
+            for v in 1..n {
+                let (mut u, mut steps) = (v, 0);
+                while u != 0 && steps <= n {
+                    u = parent[u];
+                    steps += 1;
+                }
+                assert_eq!(u, 0, "trial {trial}: node {v} does not reach the root");
+            }
+            let weight: f64 = chosen.iter().map(|&e| edges[e].2).sum();
+            // Brute force over every parent choice that reaches the root.
+            let mut best = f64::INFINITY;
+            let total = (n as u64).pow(n as u32 - 1);
+            for code in 0..total {
+                let mut p = vec![0usize; n];
+                let mut c = code;
+                for v in 1..n {
+                    p[v] = (c % n as u64) as usize;
+                    c /= n as u64;
+                }
+                if (1..n).any(|v| p[v] == v) {
+                    continue;
+                }
+                let reaches = (1..n).all(|v| {
+                    let (mut u, mut steps) = (v, 0);
+                    while u != 0 && steps <= n {
+                        u = p[u];
+                        steps += 1;
+                    }
+                    u == 0
+                });
+                if reaches {
+                    best = best.min((1..n).map(|v| cost[p[v]][v]).sum());
+                }
+            }
+            assert!(
+                (weight - best).abs() <= 1e-9 * best,
+                "trial {trial}: {weight} vs {best}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_sparse_ascent_bounds_every_path_and_nearly_matches_the_full_one() {
+        let mut rng = Lcg(5);
+        // Planner-like costs: Euclidean with a drift, 130 nodes.
+        let n = 130;
+        let pts: Vec<(f64, f64)> = (0..n)
+            .map(|_| (rng.next() * 1e3, rng.next() * 1e3))
+            .collect();
+        let cost: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let (dx, dy) = (pts[j].0 - pts[i].0, pts[j].1 - pts[i].1);
+                        (dx * dx + dy * dy).sqrt() * (1.0 + 0.3 * dx / 1e3)
+                    })
+                    .collect()
+            })
+            .collect();
+        let heur = path_cost(&cost, &super::super::order_search::search(&cost));
+        let sparse = arborescence_bound(&cost, heur, true);
+        let full = arborescence_bound(&cost, heur, false);
+        assert!(sparse <= heur && full <= heur, "{sparse} {full} {heur}");
+        assert!(sparse >= 0.99 * full, "sparse {sparse}, full {full}");
+        assert!(
+            (heur - sparse) / sparse < 0.05,
+            "gap {}",
+            (heur - sparse) / sparse
+        );
+        assert_eq!(arborescence_lower_bound(&cost, heur), sparse);
     }
 
     #[test]

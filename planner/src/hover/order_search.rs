@@ -27,6 +27,14 @@ use super::order::path_cost;
 /// Candidate predecessors (and successors) kept per node.
 const NEIGHBOURS: usize = 12;
 
+/// Paths of more nodes than this try segment exchanges whose free end lies within [`WINDOW`]
+/// positions of the fixed ones (every position below: the measured optima of 17-60 nodes),
+/// so that a move around a node costs `O(WINDOW)` instead of `O(n)`.
+pub const WINDOW_ABOVE: usize = 100;
+
+/// Positions searched on either side in a long path's segment exchanges.
+pub const WINDOW: usize = 50;
+
 /// A path with the prefix sums that price every move in O(1).
 struct Path<'a> {
     cost: &'a [Vec<f64>],
@@ -182,6 +190,17 @@ fn improve_at(path: &mut Path<'_>, cand: &Candidates, v: usize) -> Option<Touche
         }
     }
     for (a, b, free, which) in exchanges {
+        // The free index within WINDOW positions of the fixed ones on long paths.
+        let free = if n > WINDOW_ABOVE {
+            let (lo, hi) = match which {
+                b'k' => (b, b + WINDOW),
+                b'i' => (a.saturating_sub(WINDOW), a),
+                _ => (a, b),
+            };
+            free.start.max(lo)..free.end.min(hi + 1)
+        } else {
+            free
+        };
         for x in free {
             let (i, j, k) = match which {
                 b'k' => (a, b, x),

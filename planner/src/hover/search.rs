@@ -36,6 +36,7 @@ use super::plan::{HoverOptions, Prepared, finish, order_of, prepare_ordered, sta
 use super::points::HoverPlan;
 use super::probe::probe_extra_slots;
 use super::refine::RefineError;
+use crate::progress::{Progress, Silent};
 use models::{CurrentField, Scenario};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -175,17 +176,21 @@ fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
 }
 
 /// The candidates of the proposed method (see the module documentation), P3 refined, in
-/// increasing order of P3's estimate; duplicates removed.
+/// increasing order of P3's estimate; duplicates removed. Each step is reported to `progress`
+/// as a phase.
 pub fn candidates(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
+    progress: &dyn Progress,
 ) -> Result<Vec<Candidate>, RefineError> {
     let p = &scenario.params;
     let k = scenario.targets.len();
     let t0 = Instant::now();
+    progress.phase("clustering (Algorithm 1 at every E and capacity)", 0);
     let family = family(p, &scenario.targets, &options.cluster);
     let t1 = Instant::now();
+    progress.phase("ordering the clusterings (quick Bi-TSPN)", family.len());
     // Orders, once per clustering and weight: the Bi-TSPN order of every clustering (the
     // screen's), the UAV-energy order where a refined structure asks for it (below).
     let bi = *options;
@@ -196,10 +201,13 @@ pub fn candidates(
             let mut o = bi;
             o.order.bound = false;
             o.order.quick = true;
-            order_of(scenario, current, &o, c)
+            let order = order_of(scenario, current, &o, c);
+            progress.advance(1);
+            order
         })
         .collect();
     let t2 = Instant::now();
+    progress.phase("screening the clusterings at P3's start", family.len());
     // Step 3: every clustering held at its centroids, at P3's starting point with timed legs,
     // then the P6 probe of those within START_MARGIN of the least.
     let held = Structure {
@@ -242,10 +250,11 @@ pub fn candidates(
         .with_max_len(1)
         .zip(screened.par_iter())
         .map(|(pr, &screened)| {
-            if !screened {
-                return None;
-            }
-            start_plan(scenario, current, &held.options(options), pr).ok()
+            let start = screened
+                .then(|| start_plan(scenario, current, &held.options(options), pr).ok())
+                .flatten();
+            progress.advance(1);
+            start
         })
         .collect();
     let least_start = starts
@@ -253,17 +262,23 @@ pub fn candidates(
         .flatten()
         .map(|h| h.estimated_energy_j)
         .fold(f64::INFINITY, f64::min);
+    let near_least = |h: &HoverPlan| h.estimated_energy_j <= least_start * (1.0 + START_MARGIN);
+    progress.phase(
+        "P6 probes of the best starts",
+        starts.iter().flatten().filter(|h| near_least(h)).count(),
+    );
     let screens: Vec<Option<f64>> = starts
         .par_iter()
         .with_max_len(1)
         .map(|start| {
             let start = start.as_ref()?;
-            if start.estimated_energy_j > least_start * (1.0 + START_MARGIN) {
+            if !near_least(start) {
                 return None;
             }
             let extra = probe_extra_slots(scenario, current, start, f64::INFINITY, true);
             let hopeless = extra.len() < start.points.len() || extra.iter().any(Option::is_none);
             let found: usize = extra.iter().flatten().sum();
+            progress.advance(1);
             (!hopeless).then(|| start.estimated_energy_j + found as f64 * p.slot * p.hover_power())
         })
         .collect();
@@ -311,6 +326,7 @@ pub fn candidates(
         })
         .collect();
     let priority: Vec<usize> = (0..jobs.len()).collect();
+    progress.phase("P3 refinement of the candidates", jobs.len());
     type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
     let refined: Vec<Refined> = crate::queue::in_priority_order(jobs, &priority, |job| {
         let s = job.structure;
@@ -348,7 +364,10 @@ pub fn candidates(
         let pr = if job.probed {
             match pr.probed(scenario, current, &o) {
                 Ok(pr) => pr,
-                Err(e) => return vec![(key, Err(e))],
+                Err(e) => {
+                    progress.advance(1);
+                    return vec![(key, Err(e))];
+                }
             }
         } else {
             pr
@@ -356,6 +375,7 @@ pub fn candidates(
         let held = pr.is_held();
         let label = s.label(&family[s.clustering], job.probed);
         let hover = finish(scenario, current, &o, pr);
+        progress.advance(1);
         vec![(key, hover.map(|hover| Candidate { label, hover, held }))]
     });
     let refined: Refined = refined.into_iter().flatten().collect();
@@ -406,7 +426,7 @@ pub fn select(
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
 ) -> Result<HoverPlan, RefineError> {
-    let list = candidates(scenario, current, options)?;
+    let list = candidates(scenario, current, options, &Silent)?;
     Ok(list
         .into_iter()
         .min_by(|a, b| {
