@@ -134,6 +134,8 @@ type Touched = Vec<usize>;
 struct Candidates {
     pred: Vec<Vec<usize>>,
     succ: Vec<Vec<usize>>,
+    /// The segment exchanges' window ([`WINDOW`] above [`WINDOW_ABOVE`] nodes), if any.
+    window: Option<usize>,
 }
 
 impl Candidates {
@@ -149,6 +151,7 @@ impl Candidates {
         Candidates {
             pred: (0..n).map(|v| nearest(&|u| cost[u][v], v)).collect(),
             succ: (0..n).map(|v| nearest(&|u| cost[v][u], v)).collect(),
+            window: (n > WINDOW_ABOVE).then_some(WINDOW),
         }
     }
 }
@@ -191,10 +194,10 @@ fn improve_at(path: &mut Path<'_>, cand: &Candidates, v: usize) -> Option<Touche
     }
     for (a, b, free, which) in exchanges {
         // The free index within WINDOW positions of the fixed ones on long paths.
-        let free = if n > WINDOW_ABOVE {
+        let free = if let Some(window) = cand.window {
             let (lo, hi) = match which {
-                b'k' => (b, b + WINDOW),
-                b'i' => (a.saturating_sub(WINDOW), a),
+                b'k' => (b, b + window),
+                b'i' => (a.saturating_sub(window), a),
                 _ => (a, b),
             };
             free.start.max(lo)..free.end.min(hi + 1)
@@ -334,11 +337,14 @@ pub fn search_from(cost: &[Vec<f64>], start: Vec<usize>) -> Vec<usize> {
 }
 
 fn run(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize) -> Vec<usize> {
+    run_with(cost, start, kicks, Candidates::new(cost))
+}
+
+fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: Candidates) -> Vec<usize> {
     let n = cost.len();
     if n <= 3 {
         return start;
     }
-    let cand = Candidates::new(cost);
     let mut path = Path::new(cost, start);
     let mut flag = vec![true; n];
     let mut dirty: Vec<usize> = (0..n).rev().collect();
@@ -440,6 +446,36 @@ mod tests {
                     assert_eq!((p.seq[0], p.seq[n - 1]), (0, n - 1));
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_windowed_search_is_within_two_percent_of_the_unwindowed_one() {
+        // Planner-like costs (Euclidean with a drift) above WINDOW_ABOVE nodes.
+        let mut rng = Lcg(9);
+        for n in [130, 180] {
+            let pts: Vec<(f64, f64)> = (0..n)
+                .map(|_| (rng.next() * 1e3, rng.next() * 1e3))
+                .collect();
+            let cost: Vec<Vec<f64>> = (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| {
+                            let (dx, dy) = (pts[j].0 - pts[i].0, pts[j].1 - pts[i].1);
+                            (dx * dx + dy * dy).sqrt() * (1.0 + 0.3 * dx / 1e3)
+                        })
+                        .collect()
+                })
+                .collect();
+            let windowed = path_cost(&cost, &search(&cost));
+            let mut cand = Candidates::new(&cost);
+            assert_eq!(cand.window, Some(WINDOW));
+            cand.window = None;
+            let full = path_cost(
+                &cost,
+                &run_with(&cost, nearest_neighbour(&cost), kicks(n), cand),
+            );
+            assert!(windowed <= 1.02 * full, "n {n}: {windowed} vs {full}");
         }
     }
 
