@@ -24,6 +24,11 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
+/// A candidate whose probed figure is more than this fraction below a complete plan's energy
+/// has its stages planned without that cap ([`plan`]): all at once in parallel, where a cap
+/// checks them in order a few at a time (measured on `paper-default`: 45 ms of its 0.35 s).
+pub const UNCAPPED_BELOW: f64 = 0.002;
+
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
@@ -282,12 +287,16 @@ pub fn plan_with_progress(
         }
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
         let x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
+        // Clearly below the cap, the candidate is expected to complete: its stages are solved
+        // all at once instead of a few at a time in order (the same plan when it ends below the
+        // cap, which a cap never abandons; one that ends above it is not kept either way).
+        let stage_cap = cap.filter(|&c| figure_j > c * (1.0 - UNCAPPED_BELOW));
         let r = plan_stages_capped(
             scenario,
             &scenario.current,
             Method::Proposed,
             list[i].hover.clone(),
-            cap,
+            stage_cap,
             Some(&x),
             progress,
         );
