@@ -10,6 +10,9 @@
 //! * `gaussian`: `K` targets around the square's centre with spread `σ = 50 · sqrt(K / 15)` m
 //!   (`paper-default`'s density at its centre), from `(0, 0)` to twice the centre.
 //!
+//! With `PHASES` set, each phase of each plan is printed to stderr with its start time and the
+//! memory in use; with `CANDIDATES`, every candidate and its fate.
+//!
 //! Everything else is `paper-default`'s (its obstacles included). Peak memory is the process's
 //! high-water mark (`VmHWM`), so it is the largest of the layouts planned so far.
 
@@ -22,6 +25,28 @@ fn peak_mb() -> Option<f64> {
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+/// With `PHASES` set: each phase of the plan on stderr, with the time and memory so far.
+struct Phases(Instant);
+
+impl planner::progress::Progress for Phases {
+    fn phase(&self, name: &str, total: usize) {
+        let rss = std::fs::read_to_string("/proc/self/status")
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("VmRSS:"))
+                    .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+            })
+            .map_or(f64::NAN, |kb| kb / 1024.0);
+        eprintln!(
+            "  {:8.2} s  {rss:7.0} MB (peak {:7.0})  {name} ({total})",
+            self.0.elapsed().as_secs_f64(),
+            peak_mb().unwrap_or(f64::NAN)
+        );
+    }
+    fn advance(&self, _n: usize) {}
 }
 
 struct Row {
@@ -43,7 +68,12 @@ fn run(label: String, s: &models::Scenario) -> Row {
         std::process::exit(2);
     }
     let t = Instant::now();
-    let m = match planner::plan(s) {
+    let planned = if std::env::var_os("PHASES").is_some() {
+        planner::plan_with_progress(s, &Phases(Instant::now()))
+    } else {
+        planner::plan(s)
+    };
+    let m = match planned {
         Ok(m) => m,
         Err(e) => {
             eprintln!("{label}: {e}");
@@ -51,7 +81,6 @@ fn run(label: String, s: &models::Scenario) -> Row {
         }
     };
     let plan_s = t.elapsed().as_secs_f64();
-    eprintln!("candidates: {}", m.candidates.len());
     if std::env::var_os("CANDIDATES").is_some() {
         for c in &m.candidates {
             eprintln!(

@@ -51,9 +51,10 @@ impl TerminalProgress {
 
 impl planner::progress::Progress for TerminalProgress {
     fn phase(&self, name: &str, total: usize) {
-        self.bar.set_message(name.to_string());
+        // The count first: a draw in between shows the old name with the new count at worst.
         self.bar.set_length(total as u64);
         self.bar.set_position(0);
+        self.bar.set_message(name.to_string());
     }
 
     fn advance(&self, n: usize) {

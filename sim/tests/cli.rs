@@ -188,3 +188,33 @@ fn probed_hover_lengths_on_the_command_line_set_the_planner_choice() {
     // A larger search (clusters with the hover lengths of P6 too) never plans dearer.
     assert!(probed_kj <= default_kj, "{probed_kj} vs {default_kj}");
 }
+
+#[test]
+fn a_plan_longer_than_the_progress_delay_prints_no_progress_into_a_pipe() {
+    // 150 targets plan for several seconds, longer than the 2 s after which a terminal shows
+    // progress; stderr here is a pipe, so nothing at all may reach it.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("wide.toml");
+    std::fs::write(
+        &file,
+        "name = \"wide\"\nstart = [0.0, 0.0]\nend = [800.0, 800.0]\n[params]\nbeta_dbm = 11.79\n\
+         [targets]\nkind = \"uniform\"\ncount = 150\nmin = [0.0, 0.0]\nmax = [800.0, 800.0]\nseed = 2\n",
+    )
+    .unwrap();
+    let started = std::time::Instant::now();
+    let out = sim(&[
+        "plan",
+        "--scenario-file",
+        file.to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    assert!(
+        out.stderr.is_empty(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("plan.json").exists());
+    eprintln!("planned in {:.1} s", started.elapsed().as_secs_f64());
+}

@@ -201,7 +201,10 @@ pub fn candidates(
             let mut o = bi;
             o.order.bound = false;
             o.order.quick = true;
-            let order = order_of(scenario, current, &o, c);
+            let mut order = order_of(scenario, current, &o, c);
+            // The screen needs the sequence alone; the refined candidates get their full
+            // orders again below. (The matrices of a 1000-target family held 4 GB.)
+            order.cost = Vec::new();
             progress.advance(1);
             order
         })
