@@ -11,9 +11,13 @@
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let name = args.first().map_or("paper-default", String::as_str);
-    let mut base = scenarios::builtin(name)
-        .expect("a built-in scenario")
-        .scenario;
+    let mut base = match scenarios::builtin(name) {
+        Ok(b) => b.scenario,
+        Err(e) => {
+            eprintln!("{name}: {e}");
+            std::process::exit(2);
+        }
+    };
     if args.iter().any(|a| a == "horizontal") {
         base.params.array = models::params::ArrayGeometry::Horizontal;
     }
@@ -23,7 +27,13 @@ fn main() {
     for gc in [10.0, 11.0, 12.0, 13.0] {
         let mut s = base.clone();
         s.params.gamma_c = gc;
-        let m = planner::plan(&s).expect("plans");
+        let m = match planner::plan(&s) {
+            Ok(m) => m,
+            Err(e) => {
+                println!("Γ_c {gc:4.1}: {e}");
+                continue;
+            }
+        };
         let r = planner::verify(&s, &m.plan);
         let e = &r.energy_kj;
         let kept = m
