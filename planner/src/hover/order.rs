@@ -419,102 +419,172 @@ fn arborescence_bound(cost: &[Vec<f64>], upper: f64, sparse: bool) -> f64 {
     if !sparse {
         return best;
     }
-    let at_best = value_of(&best_pi, &full_edges(&best_pi)).0;
-    let at_last = value_of(&pi, &full_edges(&pi)).0;
-    at_best.max(at_last)
+    // The full graph's MSA by its weight alone: a million edges at 1000 nodes.
+    let full_value = |pi: &[f64]| {
+        min_arborescence_cost(n, 0, full_edges(pi))
+            - (0..n).filter(|&i| i != end).map(|i| pi[i]).sum::<f64>()
+    };
+    full_value(&best_pi).max(full_value(&pi))
+}
+
+/// One level of Chu-Liu/Edmonds: every node's cheapest in-edge and the cycles they form.
+struct Level {
+    /// Index of each node's cheapest in-edge (`None` for the root, or a node without one).
+    best_in: Vec<Option<usize>>,
+    /// The cycle each node lies on, or [`UNSEEN`].
+    cycle_of: Vec<usize>,
+    /// The cycles, as node lists.
+    cycles: Vec<Vec<usize>>,
+}
+
+/// No node, no cycle.
+const UNSEEN: usize = usize::MAX;
+
+impl Level {
+    /// The cheapest in-edges of nodes `0..n` and every cycle among them (each node has at most
+    /// one chosen in-edge, so the walks back from the nodes end at the root, at a node without
+    /// one, or on a cycle).
+    fn of(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Level {
+        let mut best_in: Vec<Option<usize>> = vec![None; n];
+        for (k, &(u, v, w)) in edges.iter().enumerate() {
+            if u != v && v != root && best_in[v].is_none_or(|b| w < edges[b].2) {
+                best_in[v] = Some(k);
+            }
+        }
+        let mut walk = vec![UNSEEN; n];
+        let mut cycle_of = vec![UNSEEN; n];
+        let mut cycles: Vec<Vec<usize>> = Vec::new();
+        for start in 0..n {
+            let mut v = start;
+            while v != root && walk[v] == UNSEEN {
+                walk[v] = start;
+                match best_in[v] {
+                    Some(e) => v = edges[e].0,
+                    None => break,
+                }
+            }
+            if v != root && walk[v] == start && cycle_of[v] == UNSEEN && best_in[v].is_some() {
+                // v is on a cycle first reached by this walk.
+                let mut cycle = vec![v];
+                cycle_of[v] = cycles.len();
+                let mut u = edges[best_in[v].expect("on a cycle")].0;
+                while u != v {
+                    cycle_of[u] = cycles.len();
+                    cycle.push(u);
+                    u = edges[best_in[u].expect("on a cycle")].0;
+                }
+                cycles.push(cycle);
+            }
+        }
+        Level {
+            best_in,
+            cycle_of,
+            cycles,
+        }
+    }
+
+    /// Every cycle contracted into one node: the new node count, each old node's new index,
+    /// and the edges between different new nodes, an edge into a cycle node reduced by that
+    /// node's cheapest in-edge. `kept` is told the index of every edge that stays, in order.
+    fn contract(
+        &self,
+        edges: &[(usize, usize, f64)],
+        mut kept: impl FnMut(usize),
+    ) -> (usize, Vec<usize>, Vec<(usize, usize, f64)>) {
+        let n = self.best_in.len();
+        let mut map = vec![0usize; n];
+        let mut next = 0;
+        for v in 0..n {
+            if self.cycle_of[v] == UNSEEN {
+                map[v] = next;
+                next += 1;
+            }
+        }
+        for v in 0..n {
+            if self.cycle_of[v] != UNSEEN {
+                map[v] = next + self.cycle_of[v];
+            }
+        }
+        let mut sub_edges = Vec::with_capacity(edges.len());
+        for (k, &(u, v, w)) in edges.iter().enumerate() {
+            let (mu, mv) = (map[u], map[v]);
+            if mu == mv {
+                continue;
+            }
+            let w2 = if self.cycle_of[v] != UNSEEN {
+                w - edges[self.best_in[v].expect("cycle node")].2
+            } else {
+                w
+            };
+            sub_edges.push((mu, mv, w2));
+            kept(k);
+        }
+        (next + self.cycles.len(), map, sub_edges)
+    }
 }
 
 /// Chu-Liu/Edmonds minimum spanning arborescence of nodes `0..n` rooted at `root`; `edges` are
 /// `(from, to, weight)`. Returns the indices of the chosen edges (every node reachable from the
 /// root by construction of the complete graphs used here). Every cycle of the cheapest in-edges
-/// is contracted at once, so each level costs `O(E)` and few levels are needed.
+/// is contracted at once, so each level costs `O(E)` and few levels are needed. Every level's
+/// edges are held until the recursion returns: [`min_arborescence_cost`] needs two levels' only.
 fn min_arborescence(n: usize, root: usize, edges: &[(usize, usize, f64)]) -> Vec<usize> {
-    // Cheapest edge into every non-root node.
-    let mut best_in: Vec<Option<usize>> = vec![None; n];
-    for (k, &(u, v, w)) in edges.iter().enumerate() {
-        if u != v && v != root && best_in[v].is_none_or(|b| w < edges[b].2) {
-            best_in[v] = Some(k);
-        }
+    let level = Level::of(n, root, edges);
+    if level.cycles.is_empty() {
+        return level.best_in.into_iter().flatten().collect();
     }
-    // Every cycle among the chosen edges (each node has at most one chosen in-edge, so the
-    // walks back from the nodes end at the root, at a node without one, or on a cycle).
-    const UNSEEN: usize = usize::MAX;
-    let mut walk = vec![UNSEEN; n];
-    let mut cycle_of = vec![UNSEEN; n];
-    let mut cycles: Vec<Vec<usize>> = Vec::new();
-    for start in 0..n {
-        let mut v = start;
-        while v != root && walk[v] == UNSEEN {
-            walk[v] = start;
-            match best_in[v] {
-                Some(e) => v = edges[e].0,
-                None => break,
-            }
-        }
-        if v != root && walk[v] == start && cycle_of[v] == UNSEEN && best_in[v].is_some() {
-            // v is on a cycle first reached by this walk.
-            let mut cycle = vec![v];
-            cycle_of[v] = cycles.len();
-            let mut u = edges[best_in[v].expect("on a cycle")].0;
-            while u != v {
-                cycle_of[u] = cycles.len();
-                cycle.push(u);
-                u = edges[best_in[u].expect("on a cycle")].0;
-            }
-            cycles.push(cycle);
-        }
-    }
-    if cycles.is_empty() {
-        return best_in.into_iter().flatten().collect();
-    }
-    // Contract each cycle into one node and recurse.
-    let mut map = vec![0usize; n];
-    let mut next = 0;
-    for v in 0..n {
-        if cycle_of[v] == UNSEEN {
-            map[v] = next;
-            next += 1;
-        }
-    }
-    for v in 0..n {
-        if cycle_of[v] != UNSEEN {
-            map[v] = next + cycle_of[v];
-        }
-    }
-    let m = next + cycles.len();
-    let mut sub_edges = Vec::with_capacity(edges.len());
     let mut origin = Vec::with_capacity(edges.len());
-    for (k, &(u, v, w)) in edges.iter().enumerate() {
-        let (mu, mv) = (map[u], map[v]);
-        if mu == mv {
-            continue;
-        }
-        let w2 = if cycle_of[v] != UNSEEN {
-            w - edges[best_in[v].expect("cycle node")].2
-        } else {
-            w
-        };
-        sub_edges.push((mu, mv, w2));
-        origin.push(k);
-    }
+    let (m, map, sub_edges) = level.contract(edges, |k| origin.push(k));
     let sub = min_arborescence(m, map[root], &sub_edges);
+    drop(sub_edges);
     let mut chosen: Vec<usize> = sub.iter().map(|&e| origin[e]).collect();
     // Each cycle keeps its chosen edges but the one into the node where the arborescence enters.
-    let mut entry = vec![UNSEEN; cycles.len()];
+    let mut entry = vec![UNSEEN; level.cycles.len()];
     for &k in &chosen {
         let (u, v, _) = edges[k];
-        if cycle_of[v] != UNSEEN && cycle_of[u] != cycle_of[v] {
-            entry[cycle_of[v]] = v;
+        if level.cycle_of[v] != UNSEEN && level.cycle_of[u] != level.cycle_of[v] {
+            entry[level.cycle_of[v]] = v;
         }
     }
-    for (c, cycle) in cycles.iter().enumerate() {
+    for (c, cycle) in level.cycles.iter().enumerate() {
         for &v in cycle {
             if v != entry[c] {
-                chosen.push(best_in[v].expect("cycle node"));
+                chosen.push(level.best_in[v].expect("cycle node"));
             }
         }
     }
     chosen
+}
+
+/// The weight of [`min_arborescence`]'s arborescence, level by level without recursion: each
+/// level adds its cycles' cheapest in-edges and the last level (no cycle) all of its own; the
+/// edge entering a cycle is counted at its reduced weight, so that cycle edge it replaces is
+/// taken back. Holds two levels' edges at a time (a complete graph of 1000 nodes has a million
+/// edges, and a dense layout needs a hundred levels).
+fn min_arborescence_cost(n: usize, root: usize, edges: Vec<(usize, usize, f64)>) -> f64 {
+    let (mut root, mut edges) = (root, edges);
+    let mut total = 0.0;
+    let mut n = n;
+    loop {
+        let level = Level::of(n, root, &edges);
+        if level.cycles.is_empty() {
+            return total
+                + level
+                    .best_in
+                    .iter()
+                    .flatten()
+                    .map(|&e| edges[e].2)
+                    .sum::<f64>();
+        }
+        total += level
+            .cycles
+            .iter()
+            .flatten()
+            .map(|&v| edges[level.best_in[v].expect("cycle node")].2)
+            .sum::<f64>();
+        let (m, map, sub_edges) = level.contract(&edges, |_| ());
+        (n, root, edges) = (m, map[root], sub_edges);
+    }
 }
 
 /// Assignment-problem lower bound of the open path: every node but the end picks a successor,
@@ -759,6 +829,34 @@ mod tests {
         let seq = super::super::order_search::search(&cost);
         assert!((path_cost(&cost, &seq) - 61.0).abs() < 1e-9);
         assert!(assignment_lower_bound(&cost) <= 61.0 + 1e-9);
+    }
+
+    #[test]
+    fn the_level_by_level_weight_is_the_arborescence_s() {
+        let mut rng = Lcg(29);
+        let mut contracted = 0;
+        for trial in 0..40 {
+            let n = 3 + trial * 3; // 3..=120 nodes
+            let cost = random_matrix(&mut rng, n);
+            let edges: Vec<(usize, usize, f64)> = (0..n)
+                .flat_map(|i| (1..n).filter(move |&j| j != i).map(move |j| (i, j)))
+                .map(|(i, j)| (i, j, cost[i][j]))
+                .collect();
+            if !Level::of(n, 0, &edges).cycles.is_empty() {
+                contracted += 1;
+            }
+            let tree: f64 = min_arborescence(n, 0, &edges)
+                .iter()
+                .map(|&e| edges[e].2)
+                .sum();
+            let weight = min_arborescence_cost(n, 0, edges);
+            assert!(
+                (weight - tree).abs() <= 1e-9 * tree.abs().max(1.0),
+                "trial {trial}, {n} nodes: {weight} against the tree's {tree}"
+            );
+        }
+        // The property is about contractions: most instances need them.
+        assert!(contracted >= 30, "{contracted} of 40 contracted");
     }
 
     #[test]
