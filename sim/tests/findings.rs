@@ -61,6 +61,54 @@ fn the_planar_4x4_arrays_findings_hold() {
     reproduce("planar-4x4");
 }
 
+/// The rows that hold in the full table (`docs/findings.json`, on the means over five and three
+/// layouts) but not in the small one, per array: measured again in the full configuration, for
+/// those rows and that array only, they hold again.
+#[test]
+fn the_rows_that_hold_on_the_means_alone_hold_again() {
+    let full =
+        holding_rows(include_str!("../../docs/findings.json")).expect("docs/findings.json reads");
+    let quick = holding_rows(include_str!("../../docs/findings-quick.json"))
+        .expect("docs/findings-quick.json reads");
+    let base = scenarios::builtin("paper-default").unwrap();
+    let mut checked = 0;
+    let mut broken = Vec::new();
+    for (array, rows) in &full {
+        let rows: Vec<Finding> = rows
+            .iter()
+            .filter(|r| !quick.get(array).is_some_and(|q| q.contains(r)))
+            .copied()
+            .collect();
+        if rows.is_empty() {
+            continue;
+        }
+        let mut config = Config::full();
+        config.arrays = vec![ArrayCase::by_name(array).unwrap()];
+        config.findings = rows;
+        let m = measure(&base, &config, 2, false).unwrap();
+        let t = table(&m, "paper-default");
+        for r in &t.rows {
+            checked += 1;
+            if !r.arrays[array.as_str()].holds {
+                broken.push(format!(
+                    "{array} {}: {}",
+                    r.id,
+                    r.arrays[array.as_str()].ours
+                ));
+            }
+        }
+    }
+    // Seven such rows were measured (README, "The paper's findings under four arrays").
+    assert!(
+        checked >= 7,
+        "only {checked} rows of the full table checked"
+    );
+    assert!(
+        broken.is_empty(),
+        "rows of docs/findings.json that no longer hold: {broken:?}"
+    );
+}
+
 #[test]
 fn an_unknown_array_is_exit_code_2() {
     let out = sim(&["findings", "--arrays", "vertical,round"]);
