@@ -1,7 +1,7 @@
 //! The command line as a user meets it: listing, bad input, exit codes.
 
 mod common;
-use common::sim;
+use common::{scenario_file, sim};
 
 #[test]
 fn list_prints_the_ten_builtin_scenarios() {
@@ -35,9 +35,10 @@ fn list_prints_the_ten_builtin_scenarios() {
 
 #[test]
 fn a_bad_file_exits_non_zero_with_a_one_line_reason() {
-    let dir = tempfile::tempdir().unwrap();
-    let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "name = \"bad\"\nstart = [0.0, 0.0]\nend = [1.0, 1.0]\n[params]\np_max = -3.0\n[targets]\npositions = [[1.0, 1.0]]\n").unwrap();
+    let (_dir, bad) = scenario_file(
+        "bad.toml",
+        "name = \"bad\"\nstart = [0.0, 0.0]\nend = [1.0, 1.0]\n[params]\np_max = -3.0\n[targets]\npositions = [[1.0, 1.0]]\n",
+    );
     let out = sim(&["plan", "--scenario-file", bad.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
@@ -50,13 +51,10 @@ fn a_bad_file_exits_non_zero_with_a_one_line_reason() {
 fn a_layout_in_1e12_m_is_refused_at_load_with_exit_code_2() {
     // A unit typo: every position in 1e12 m. Refused before any planning (scenarios::bounds),
     // naming the first field out of range.
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("typo.toml");
-    std::fs::write(
-        &file,
+    let (dir, file) = scenario_file(
+        "typo.toml",
         "name = \"typo\"\nstart = [0.0, 0.0]\nend = [3e12, 3e12]\n[targets]\npositions = [[5e11, 6e11], [1.2e12, 1.4e12]]\n",
-    )
-    .unwrap();
+    );
     for cmd in ["run", "plan"] {
         let out = sim(&[cmd, "--scenario-file", file.to_str().unwrap(), "--out"]
             .into_iter()
@@ -193,14 +191,11 @@ fn probed_hover_lengths_on_the_command_line_set_the_planner_choice() {
 fn a_plan_longer_than_the_progress_delay_prints_no_progress_into_a_pipe() {
     // 150 targets plan for several seconds, longer than the 2 s after which a terminal shows
     // progress; stderr here is a pipe, so nothing at all may reach it.
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("wide.toml");
-    std::fs::write(
-        &file,
+    let (dir, file) = scenario_file(
+        "wide.toml",
         "name = \"wide\"\nstart = [0.0, 0.0]\nend = [800.0, 800.0]\n[params]\nbeta_dbm = 11.79\n\
          [targets]\nkind = \"uniform\"\ncount = 150\nmin = [0.0, 0.0]\nmax = [800.0, 800.0]\nseed = 2\n",
-    )
-    .unwrap();
+    );
     let started = std::time::Instant::now();
     let out = sim(&[
         "plan",

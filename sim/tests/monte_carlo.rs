@@ -1,6 +1,8 @@
 //! Monte Carlo studies: independent of --jobs and of sharding, resumable, honest about failures,
 //! and exact when nothing is perturbed.
 
+mod common;
+use common::scenario_file;
 use sim::monte_carlo::{MergeError, ShardProblem, StudyOptions, merge, study};
 use std::path::Path;
 
@@ -236,10 +238,8 @@ thrust_fraction_min = 1.0
 fn a_scenario_that_never_plans_gives_error_rows_and_a_failing_status() {
     // The only target sits deep inside an obstacle: the USV can never be within reach of a
     // hover point, whatever is drawn.
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("hopeless.toml");
-    std::fs::write(
-        &file,
+    let (dir, file) = scenario_file(
+        "hopeless.toml",
         r#"
 name = "hopeless"
 start = [0.0, 0.0]
@@ -252,8 +252,7 @@ positions = [[500.0, 500.0]]
 center = [500.0, 500.0]
 radius = 300.0
 "#,
-    )
-    .unwrap();
+    );
     let out = dir.path().join("mc");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_sim"))
         .args([

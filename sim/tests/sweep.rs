@@ -6,7 +6,7 @@
 
 use sim::sweep::{Figure, Study, StudyResult, SweepOptions, Values, figure, read_csv, sweep};
 mod common;
-use common::sim;
+use common::{scenario_file, sim};
 
 fn run(study: Study, x: &[f64], lines: &[f64], seeds: usize, dir: &std::path::Path) -> StudyResult {
     let def = scenarios::builtin("paper-default").unwrap();
@@ -162,13 +162,10 @@ fn bad_arguments_are_exit_code_2_and_name_the_argument() {
 
 #[test]
 fn a_study_the_scenario_cannot_carry_is_exit_code_2() {
-    let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("fixed.toml");
-    std::fs::write(
-        &file,
+    let (dir, file) = scenario_file(
+        "fixed.toml",
         "name = \"fixed\"\nstart = [0.0, 0.0]\nend = [300.0, 300.0]\n[targets]\nkind = \"positions\"\npositions = [[100.0, 100.0]]\n",
-    )
-    .unwrap();
+    );
     let out = sim(&[
         "sweep",
         "sigma",
