@@ -688,11 +688,29 @@ pub(crate) mod test_matrices {
             })
             .collect()
     }
+
+    /// Planner-like costs of `n` points uniform over a 1 km square: Euclidean distance with a
+    /// drift along x (up to 30% dearer eastwards), so asymmetric.
+    pub(crate) fn drift_matrix(rng: &mut Lcg, n: usize) -> Vec<Vec<f64>> {
+        let pts: Vec<(f64, f64)> = (0..n)
+            .map(|_| (rng.next() * 1e3, rng.next() * 1e3))
+            .collect();
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let (dx, dy) = (pts[j].0 - pts[i].0, pts[j].1 - pts[i].1);
+                        (dx * dx + dy * dy).sqrt() * (1.0 + 0.3 * dx / 1e3)
+                    })
+                    .collect()
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::test_matrices::{Lcg, random_matrix};
+    use super::test_matrices::{Lcg, drift_matrix, random_matrix};
     use super::*;
     use models::Current;
 
@@ -921,21 +939,7 @@ mod tests {
     #[test]
     fn the_sparse_ascent_bounds_every_path_and_nearly_matches_the_full_one() {
         let mut rng = Lcg(5);
-        // Planner-like costs: Euclidean with a drift, 130 nodes.
-        let n = 130;
-        let pts: Vec<(f64, f64)> = (0..n)
-            .map(|_| (rng.next() * 1e3, rng.next() * 1e3))
-            .collect();
-        let cost: Vec<Vec<f64>> = (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| {
-                        let (dx, dy) = (pts[j].0 - pts[i].0, pts[j].1 - pts[i].1);
-                        (dx * dx + dy * dy).sqrt() * (1.0 + 0.3 * dx / 1e3)
-                    })
-                    .collect()
-            })
-            .collect();
+        let cost = drift_matrix(&mut rng, 130);
         let heur = path_cost(&cost, &super::super::order_search::search(&cost));
         let sparse = arborescence_bound(&cost, heur, true);
         let full = arborescence_bound(&cost, heur, false);

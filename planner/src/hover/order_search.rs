@@ -400,7 +400,7 @@ fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: Candidates
 mod tests {
     use super::*;
     use crate::hover::order::held_karp;
-    use crate::hover::order::test_matrices::{Lcg, random_matrix};
+    use crate::hover::order::test_matrices::{Lcg, drift_matrix, random_matrix};
 
     fn brute(cost: &[Vec<f64>], seq: &[usize]) -> f64 {
         path_cost(cost, seq)
@@ -454,19 +454,7 @@ mod tests {
         // Planner-like costs (Euclidean with a drift) above WINDOW_ABOVE nodes.
         let mut rng = Lcg(9);
         for n in [130, 180] {
-            let pts: Vec<(f64, f64)> = (0..n)
-                .map(|_| (rng.next() * 1e3, rng.next() * 1e3))
-                .collect();
-            let cost: Vec<Vec<f64>> = (0..n)
-                .map(|i| {
-                    (0..n)
-                        .map(|j| {
-                            let (dx, dy) = (pts[j].0 - pts[i].0, pts[j].1 - pts[i].1);
-                            (dx * dx + dy * dy).sqrt() * (1.0 + 0.3 * dx / 1e3)
-                        })
-                        .collect()
-                })
-                .collect();
+            let cost = drift_matrix(&mut rng, n);
             let windowed = path_cost(&cost, &search(&cost));
             let mut cand = Candidates::new(&cost);
             assert_eq!(cand.window, Some(WINDOW));
