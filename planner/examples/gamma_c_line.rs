@@ -53,14 +53,7 @@ fn main() {
             m.hover.points.iter().map(|p| p.hover_slots).sum::<usize>(),
         );
         for c in &m.candidates {
-            println!(
-                "    {:60} est {:7.2} probed {:>7} energy {:>7}{}",
-                c.label,
-                c.estimate_kj,
-                c.probed_kj.map_or("-".into(), |v| format!("{v:.2}")),
-                c.energy_kj.map_or("-".into(), |v| format!("{v:.2}")),
-                if c.chosen { "  <- kept" } else { "" }
-            );
+            println!("    {c}");
         }
         println!(
             "    stand-offs {:?}",

@@ -84,18 +84,7 @@ fn main() {
                         mode_ms(planner::plan::Mode::Hovering)
                     );
                     for c in &m.candidates {
-                        println!(
-                            "  {} {:<62} P3 {:7.2} probed {:>7} -> {}",
-                            if c.chosen { "*" } else { " " },
-                            c.label,
-                            c.estimate_kj,
-                            c.probed_kj
-                                .map_or_else(|| "-".to_string(), |j| format!("{j:.2}")),
-                            c.energy_kj.map_or_else(
-                                || c.error.clone().unwrap_or_default(),
-                                |e| format!("{e:.2} kJ")
-                            )
-                        );
+                        println!("  {c}");
                     }
                 }
                 Err(e) => {

@@ -83,18 +83,7 @@ fn run(label: String, s: &models::Scenario) -> Row {
     let plan_s = t.elapsed().as_secs_f64();
     if std::env::var_os("CANDIDATES").is_some() {
         for c in &m.candidates {
-            eprintln!(
-                "  {} {:<70} P3 {:8.2} probed {:>8} -> {}",
-                if c.chosen { "*" } else { " " },
-                c.label,
-                c.estimate_kj,
-                c.probed_kj
-                    .map_or_else(|| "-".to_string(), |j| format!("{j:.2}")),
-                c.energy_kj.map_or_else(
-                    || c.error.clone().unwrap_or_default(),
-                    |e| format!("{e:.2} kJ")
-                )
-            );
+            eprintln!("  {c}");
         }
     }
     let t = Instant::now();

@@ -153,6 +153,28 @@ pub struct CandidateReport {
     pub chosen: bool,
 }
 
+/// One line: chosen mark, label, hover points, P3's estimate, the probed figure and the plan's
+/// energy or its error (`sim plan` lists the candidates so).
+impl std::fmt::Display for CandidateReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let result = match (&self.energy_kj, &self.error) {
+            (Some(e), _) => format!("{e:8.2} kJ"),
+            (None, Some(err)) => format!("failed: {err}"),
+            (None, None) => String::new(),
+        };
+        write!(
+            f,
+            "{} {:<58} E = {:>3}  P3 {:7.2}  probed {:>7} kJ  plan {result}",
+            if self.chosen { "*" } else { " " },
+            self.label,
+            self.hover_points,
+            self.estimate_kj,
+            self.probed_kj
+                .map_or_else(|| "-".to_string(), |j| format!("{j:.2}"))
+        )
+    }
+}
+
 /// A candidate's probed figure (J), when known, and its planning result.
 type Attempt = (Option<f64>, Result<Mission, PlanError>);
 

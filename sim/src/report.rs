@@ -159,21 +159,7 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
             "candidates (P3 estimate, plus the hover slots the P6 probe adds; the cheapest plan is kept):"
         );
         for c in &m.candidates {
-            let result = match (&c.energy_kj, &c.error) {
-                (Some(e), _) => format!("{e:8.2} kJ"),
-                (None, Some(err)) => format!("failed: {err}"),
-                (None, None) => String::new(),
-            };
-            let mark = if c.chosen { "*" } else { " " };
-            let _ = writeln!(
-                out,
-                "  {mark} {:<58} E = {:>3}  P3 {:7.2}  probed {:>7} kJ  plan {result}",
-                c.label,
-                c.hover_points,
-                c.estimate_kj,
-                c.probed_kj
-                    .map_or_else(|| "-".to_string(), |j| format!("{j:.2}"))
-            );
+            let _ = writeln!(out, "  {c}");
         }
     }
     let t = &p.solve_ms;
