@@ -20,11 +20,16 @@ use nalgebra::Vector2;
 use scenarios::TargetLayout;
 use std::time::Instant;
 
-fn peak_mb() -> Option<f64> {
+/// A memory figure of this process from `/proc/self/status` (`VmHWM` the peak, `VmRSS` now), MB.
+fn status_mb(key: &str) -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = status.lines().find(|l| l.starts_with(key))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
+}
+
+fn peak_mb() -> Option<f64> {
+    status_mb("VmHWM:")
 }
 
 /// With `PHASES` set: each phase of the plan on stderr, with the time and memory so far.
@@ -32,14 +37,7 @@ struct Phases(Instant);
 
 impl planner::progress::Progress for Phases {
     fn phase(&self, name: &str, total: usize) {
-        let rss = std::fs::read_to_string("/proc/self/status")
-            .ok()
-            .and_then(|s| {
-                s.lines()
-                    .find(|l| l.starts_with("VmRSS:"))
-                    .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-            })
-            .map_or(f64::NAN, |kb| kb / 1024.0);
+        let rss = status_mb("VmRSS:").unwrap_or(f64::NAN);
         eprintln!(
             "  {:8.2} s  {rss:7.0} MB (peak {:7.0})  {name} ({total})",
             self.0.elapsed().as_secs_f64(),
