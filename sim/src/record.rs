@@ -3,12 +3,16 @@
 //! paths; the UAV-USV link coloured by its rate margin; time series of powers, rate, sensing
 //! SINRs and cumulative energies, and of the link's fading gain, design gain and margin.
 //!
-//! Compiled with the `recording` cargo feature of `sim` (on by default): the rerun SDK is most of
-//! a first build, and a user who only plans does not need it.
+//! Compiled with the `recording` cargo feature of `sim` (on by default): rerun's SDK (`re_sdk`,
+//! whose archetypes are `re_sdk_types`'s; the `rerun` facade re-exports both) is most of a first
+//! build, and a user who only plans does not need it.
 
 use crate::run::SlotRecord;
 use models::{CurrentField, Scenario};
 use planner::plan::Plan;
+use re_sdk_types::archetypes::{
+    Arrows3D, Clear, Cylinders3D, LineStrips3D, Points3D, Scalars, SeriesLines,
+};
 use std::collections::BTreeSet;
 use std::path::Path;
 
@@ -41,8 +45,8 @@ fn log_all(
     plan: &Plan,
     records: &[SlotRecord],
 ) -> Result<(), String> {
-    let err = |e: rerun::RecordingStreamError| e.to_string();
-    let rec = rerun::RecordingStreamBuilder::new("isac-uav-usv")
+    let err = |e: re_sdk::RecordingStreamError| e.to_string();
+    let rec = re_sdk::RecordingStreamBuilder::new("isac-uav-usv")
         .recording_id(format!("{}-{}", scenario.name, records.len()))
         .enabled(true)
         .save(path)
@@ -54,7 +58,7 @@ fn log_all(
     // Static scene.
     rec.log_static(
         "world/targets",
-        &rerun::Points3D::new(scenario.targets.iter().map(|t| pt(t.x, t.y, 0.0)))
+        &Points3D::new(scenario.targets.iter().map(|t| pt(t.x, t.y, 0.0)))
             .with_colors([[220, 50, 50]])
             .with_radii([2.0])
             .with_labels(
@@ -69,7 +73,7 @@ fn log_all(
     if !scenario.obstacles.is_empty() {
         rec.log_static(
             "world/obstacles",
-            &rerun::Cylinders3D::from_lengths_and_radii(
+            &Cylinders3D::from_lengths_and_radii(
                 scenario.obstacles.iter().map(|_| 4.0f32),
                 scenario.obstacles.iter().map(|o| o.radius as f32),
             )
@@ -96,14 +100,14 @@ fn log_all(
     }
     rec.log_static(
         "world/current",
-        &rerun::Arrows3D::from_vectors(vectors)
+        &Arrows3D::from_vectors(vectors)
             .with_origins(origins)
             .with_colors([[80, 140, 255]]),
     )
     .map_err(err)?;
     rec.log_static(
         "world/hover_points",
-        &rerun::Points3D::new(
+        &Points3D::new(
             plan.hover_points
                 .iter()
                 .map(|hp| pt(hp.position.x, hp.position.y, h)),
@@ -121,14 +125,14 @@ fn log_all(
         .collect();
     rec.log_static(
         "world/uav/planned",
-        &rerun::LineStrips3D::new([planned_uav])
+        &LineStrips3D::new([planned_uav])
             .with_colors([[255, 200, 120]])
             .with_radii([0.4]),
     )
     .map_err(err)?;
     rec.log_static(
         "world/usv/planned",
-        &rerun::LineStrips3D::new([planned_usv])
+        &LineStrips3D::new([planned_usv])
             .with_colors([[120, 200, 255]])
             .with_radii([0.4]),
     )
@@ -142,9 +146,7 @@ fn log_all(
     ] {
         rec.log_static(
             name,
-            &rerun::SeriesLines::new()
-                .with_colors([color])
-                .with_names([name]),
+            &SeriesLines::new().with_colors([color]).with_names([name]),
         )
         .map_err(err)?;
     }
@@ -159,28 +161,28 @@ fn log_all(
         usv_path.push(pt(r.realized_usv.x, r.realized_usv.y, 0.0));
         rec.log(
             "world/uav/realized",
-            &rerun::LineStrips3D::new([uav_path.clone()])
+            &LineStrips3D::new([uav_path.clone()])
                 .with_colors([[255, 140, 0]])
                 .with_radii([0.6]),
         )
         .map_err(err)?;
         rec.log(
             "world/usv/realized",
-            &rerun::LineStrips3D::new([usv_path.clone()])
+            &LineStrips3D::new([usv_path.clone()])
                 .with_colors([[0, 120, 255]])
                 .with_radii([0.6]),
         )
         .map_err(err)?;
         rec.log(
             "world/uav/position",
-            &rerun::Points3D::new([pt(r.realized_uav.x, r.realized_uav.y, h)])
+            &Points3D::new([pt(r.realized_uav.x, r.realized_uav.y, h)])
                 .with_colors([[255, 140, 0]])
                 .with_radii([2.5]),
         )
         .map_err(err)?;
         rec.log(
             "world/usv/position",
-            &rerun::Points3D::new([pt(r.realized_usv.x, r.realized_usv.y, 0.0)])
+            &Points3D::new([pt(r.realized_usv.x, r.realized_usv.y, 0.0)])
                 .with_colors([[0, 120, 255]])
                 .with_radii([2.5]),
         )
@@ -194,7 +196,7 @@ fn log_all(
         };
         rec.log(
             "world/link",
-            &rerun::LineStrips3D::new([vec![
+            &LineStrips3D::new([vec![
                 pt(r.realized_uav.x, r.realized_uav.y, h),
                 pt(r.realized_usv.x, r.realized_usv.y, 0.0),
             ]])
@@ -213,12 +215,11 @@ fn log_all(
                 .collect();
             rec.log(
                 "world/sensing",
-                &rerun::LineStrips3D::new(beams).with_colors([[255, 60, 160]]),
+                &LineStrips3D::new(beams).with_colors([[255, 60, 160]]),
             )
             .map_err(err)?;
         } else {
-            rec.log("world/sensing", &rerun::Clear::flat())
-                .map_err(err)?;
+            rec.log("world/sensing", &Clear::flat()).map_err(err)?;
         }
         cum_planned += r.planned.total() / 1e3;
         cum_realized += r.realized.total() / 1e3;
@@ -229,12 +230,12 @@ fn log_all(
             ("plots/energy/planned", cum_planned),
             ("plots/energy/realized", cum_realized),
         ] {
-            rec.log(name, &rerun::Scalars::single(value)).map_err(err)?;
+            rec.log(name, &Scalars::single(value)).map_err(err)?;
         }
         for (k, g) in &r.sensing {
             rec.log(
                 format!("plots/snr/t{k}"),
-                &rerun::Scalars::single(10.0 * g.max(1e-12).log10()),
+                &Scalars::single(10.0 * g.max(1e-12).log10()),
             )
             .map_err(err)?;
         }
@@ -249,8 +250,8 @@ fn log_all(
 /// data (`/world/targets`, `/plots/rate`, ...): what a viewer would list. The tests check the
 /// recordings with it; it needs no more of the SDK than writing does.
 pub fn read_entity_paths(path: &Path) -> Result<BTreeSet<String>, String> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    use rerun::log::{Chunk, LogMsg};
+    use re_sdk::external::re_log_encoding::DecoderApp;
+    use re_sdk::log::{Chunk, LogMsg};
     let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let bad =
         |e: &dyn std::fmt::Display| format!("{}: not a readable recording: {e}", path.display());
@@ -267,13 +268,13 @@ pub fn read_entity_paths(path: &Path) -> Result<BTreeSet<String>, String> {
 
 /// The link's fading, per slot (dB): the true gain `|ι|²`, the gain the communication beam was
 /// designed for, and the fading margin (the replanner's mean gain over the design gain).
-fn log_link(rec: &rerun::RecordingStream, r: &SlotRecord) -> Result<(), String> {
+fn log_link(rec: &re_sdk::RecordingStream, r: &SlotRecord) -> Result<(), String> {
     for (name, value) in [
         ("plots/link/fading_gain_db", 10.0 * r.fading_gain.log10()),
         ("plots/link/design_gain_db", 10.0 * r.design_gain.log10()),
         ("plots/link/margin_db", r.margin_db),
     ] {
-        rec.log(name, &rerun::Scalars::single(value))
+        rec.log(name, &Scalars::single(value))
             .map_err(|e| e.to_string())?;
     }
     Ok(())
