@@ -25,4 +25,6 @@ pub use current::{Current, CurrentField, TrueCurrent, Truth};
 pub use fading::{ChannelState, LinkBelief, LinkModel, RicianFading};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
-pub use scenario::{PlannerChoices, Scenario, ScenarioError};
+pub use scenario::{
+    DEFAULT_HOVER_POWER_HEADROOM, MAX_HOVER_POWER_HEADROOM, PlannerChoices, Scenario, ScenarioError,
+};

@@ -37,7 +37,7 @@ pub struct Scenario {
 
 /// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
 /// defaults are the method the benchmarks and the README's figures measure.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerChoices {
     /// Also refine clusterings of several targets per hover point with the hover lengths that
@@ -48,6 +48,44 @@ pub struct PlannerChoices {
     /// (where it won on every measured layout); the choice widens the search to the clusters,
     /// for more planning time, and never plans dearer.
     pub probed_hover_lengths: bool,
+    /// Fraction of `p_max` the offline hovering beams leave unused (P6 plans with
+    /// `(1 − headroom) p_max`; the plan is still verified against the whole `p_max`), so that
+    /// the in-loop replanner has power for its link margin, tracking errors and fades. In
+    /// `[0, MAX_HOVER_POWER_HEADROOM]`; [`DEFAULT_HOVER_POWER_HEADROOM`] by default. A larger
+    /// one is a fading reserve: the hovers grow longer (more energy planned) and the closed
+    /// loop meets the link in more slots (the README's Monte Carlo section measures the trade).
+    pub hover_power_headroom: f64,
+}
+
+/// Default of [`PlannerChoices::hover_power_headroom`]: room for the replanner's 0.5 dB link
+/// margin and the USV's tracking error, not for fading.
+pub const DEFAULT_HOVER_POWER_HEADROOM: f64 = 0.1;
+
+/// Largest [`PlannerChoices::hover_power_headroom`]: beyond it the sensing beams have too
+/// little of `p_max` to plan hovers of any useful length.
+pub const MAX_HOVER_POWER_HEADROOM: f64 = 0.6;
+
+impl Default for PlannerChoices {
+    fn default() -> Self {
+        Self {
+            probed_hover_lengths: false,
+            hover_power_headroom: DEFAULT_HOVER_POWER_HEADROOM,
+        }
+    }
+}
+
+impl PlannerChoices {
+    /// Checks the ranges of the `[planner]` table.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let h = self.hover_power_headroom;
+        if !(h.is_finite() && (0.0..=MAX_HOVER_POWER_HEADROOM).contains(&h)) {
+            return Err(ScenarioError::Planner(format!(
+                "planner.hover_power_headroom = {h}: must be a fraction of p_max in \
+                 [0, {MAX_HOVER_POWER_HEADROOM}]"
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// A scenario that is well-formed but cannot describe a mission.
@@ -98,6 +136,9 @@ pub enum ScenarioError {
     /// The `[truth]` table is out of range.
     #[error("{0}")]
     Truth(String),
+    /// The `[planner]` table is out of range.
+    #[error("{0}")]
+    Planner(String),
     /// No targets.
     #[error("targets: at least one target is needed")]
     NoTargets,
@@ -179,6 +220,7 @@ impl Scenario {
             return Err(ScenarioError::NoTargets);
         }
         self.truth.validate().map_err(ScenarioError::Truth)?;
+        self.planner.validate()?;
         let h = self.params.altitude;
         let ds = sensing_distance_for(&self.params, 1);
         if ds < h {

@@ -521,7 +521,7 @@ fn shortened_by_p5(
     hover: &HoverPlan,
     probed: Vec<usize>,
 ) -> Vec<usize> {
-    let params = hover_params(&scenario.params);
+    let params = hover_params(scenario);
     let starts = hover_start_times(scenario, hover);
     (0..hover.points.len())
         .into_par_iter()
@@ -587,7 +587,7 @@ pub fn plan_stages_capped(
         }
     };
     let t_stages = Instant::now();
-    let hover_params = hover_params(p);
+    let hover_params = hover_params(scenario);
     let e_count = hover.points.len();
     // Stage `2e` is flying stage e, `2e + 1` hover e.
     let solve = |job: usize,
@@ -882,7 +882,7 @@ mod tests {
             .map(|k| k.unwrap_or(0))
             .collect();
         let short = shortened_by_p5(&s, &s.current, hover, probed.clone());
-        let params = hover_params(&s.params);
+        let params = hover_params(&s);
         let mut n = 0;
         let mut shortened = 0;
         for (e, point) in hover.points.iter().enumerate() {

@@ -37,7 +37,8 @@
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
 //!
-//! The offline plan keeps only `HOVER_POWER_HEADROOM` of `p_max` free in its hovers (reported
+//! The offline plan keeps only `[planner] hover_power_headroom` of `p_max` (0.1 by default) free
+//! in its hovers (reported
 //! by the simulator), not a fading reserve: measured on `paper-default`, planning the link with
 //! its noise raised by 2, 3 and 4 dB costs 48.9, 61.7 and 123.5 kJ (38.97 kJ without; the
 //! hovers' USV stands off near the link's reach so as not to be in the sensing beams, and a

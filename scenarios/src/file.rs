@@ -27,6 +27,7 @@
 //!                               # outage_probability (the same keys in [monte_carlo])
 //! [planner]                     # optional: choices beyond the paper's method
 //! probed_hover_lengths = true   # P3 plans the hover lengths P6 needs for clusters too (models::PlannerChoices)
+//! hover_power_headroom = 0.3    # fraction of p_max the offline hovers leave to the loop (0.1; 0 to 0.6)
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables

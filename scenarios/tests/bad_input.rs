@@ -250,6 +250,20 @@ fn the_planner_table_sets_its_choices_and_rejects_unknown_keys() {
     );
 }
 
+#[test]
+fn the_hover_power_headroom_is_a_fraction_of_p_max_in_range() {
+    let headroom = |text: &str| load(text).unwrap().scenario.planner.hover_power_headroom;
+    assert_eq!(headroom(GOOD), models::DEFAULT_HOVER_POWER_HEADROOM);
+    let chosen = format!("{GOOD}\n[planner]\nhover_power_headroom = 0.3\n");
+    assert_eq!(headroom(&chosen), 0.3);
+    for bad in ["-0.1", "0.61", "1.0", "nan", "inf"] {
+        rejects(
+            &format!("{GOOD}\n[planner]\nhover_power_headroom = {bad}\n"),
+            &["planner.hover_power_headroom", "[0, 0.6]"],
+        );
+    }
+}
+
 // The model's range (`scenarios::bounds`): one test per bad scale input, each refused at load
 // with the field named, and what plans today stays accepted.
 

@@ -266,7 +266,8 @@ pub struct LinkReport {
     pub outage_relaxed_slots: usize,
     /// Mean fraction of the scheduled sensing kept in the power-bound slots (1 when none).
     pub sensing_kept_when_bound: f64,
-    /// Power the offline hovers reserved for the loop (W): `HOVER_POWER_HEADROOM p_max`.
+    /// Power the offline hovers reserved for the loop (W): `[planner] hover_power_headroom` of
+    /// `p_max`.
     pub hover_reserve_w: f64,
     /// Least power the plan's hover slots left unused (W).
     pub hover_reserve_min_w: f64,
@@ -550,7 +551,7 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
         } else {
             bound.iter().map(|r| r.sensing_kept).sum::<f64>() / bound.len() as f64
         },
-        hover_reserve_w: planner::hover::probe::HOVER_POWER_HEADROOM * p.p_max,
+        hover_reserve_w: scenario.planner.hover_power_headroom * p.p_max,
         hover_reserve_min_w: if hover_reserve_min_w.is_finite() {
             hover_reserve_min_w
         } else {

@@ -167,3 +167,32 @@ fn p3_with_p6s_hover_lengths_is_searched_by_default_and_predicts_the_plan() {
         p.plan.energy_kj.total
     );
 }
+
+/// Radiated power of a slot's beams (W).
+fn slot_power(slot: &planner::plan::Slot) -> f64 {
+    slot.w.0.norm_squared() + slot.v.values().map(|b| b.0.norm_squared()).sum::<f64>()
+}
+
+#[test]
+fn the_hover_power_headroom_is_left_unused_in_every_hover_slot() {
+    // The default plan's hovers use more than 70% of p_max somewhere, so the bound below
+    // would fail if `[planner] hover_power_headroom` were not what P5 plans with.
+    let (s, m) = get("paper-default");
+    let p_max = s.params.p_max;
+    let hover_peak = |plan: &Plan| {
+        plan.slots
+            .iter()
+            .filter(|x| x.mode == Mode::Hovering)
+            .map(slot_power)
+            .fold(0.0, f64::max)
+    };
+    assert!(hover_peak(&m.plan) > 0.7 * p_max, "{}", hover_peak(&m.plan));
+    let mut reserved = s.clone();
+    reserved.planner.hover_power_headroom = 0.3;
+    let r = planner::plan(&reserved).unwrap_or_else(|e| panic!("{e}"));
+    for margin in &verify(&reserved, &r.plan).margins {
+        assert!(margin.ok(), "{}: {}", margin.name, margin.worst);
+    }
+    let peak = hover_peak(&r.plan);
+    assert!(peak <= 0.7 * p_max * (1.0 + 1e-6), "{peak} W > 0.7 p_max");
+}

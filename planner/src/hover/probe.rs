@@ -11,11 +11,6 @@ use models::{CurrentField, Scenario};
 use nalgebra::Vector2;
 use rayon::prelude::*;
 
-/// Fraction of `p_max` the offline hovering beams leave unused, so that the in-loop replanner
-/// has room for its link margin and tracking errors (the plan is verified against the full
-/// `p_max`).
-pub const HOVER_POWER_HEADROOM: f64 = 0.1;
-
 /// Hover slots beyond the planned ones that the P6 probe tries one by one.
 pub const PROBE_SLOTS: usize = 3;
 
@@ -52,10 +47,13 @@ pub(crate) fn hover_stage<'a>(
     }
 }
 
-/// The offline hovers' parameters: `p_max` less [`HOVER_POWER_HEADROOM`].
-pub(crate) fn hover_params(p: &models::Params) -> models::Params {
+/// The offline hovers' parameters: `p_max` less the scenario's
+/// [`models::PlannerChoices::hover_power_headroom`], which leaves the in-loop replanner room for
+/// its link margin, tracking errors and fades (the plan is verified against the full `p_max`).
+pub(crate) fn hover_params(scenario: &Scenario) -> models::Params {
+    let p = &scenario.params;
     models::Params {
-        p_max: p.p_max * (1.0 - HOVER_POWER_HEADROOM),
+        p_max: p.p_max * (1.0 - scenario.planner.hover_power_headroom),
         ..p.clone()
     }
 }
@@ -142,7 +140,7 @@ pub(crate) fn probe_hover(
     point: &HoverPoint,
     start_time: f64,
 ) -> Option<usize> {
-    let params = hover_params(&scenario.params);
+    let params = hover_params(scenario);
     least_passing(|extra| {
         hover_stage(
             scenario,
