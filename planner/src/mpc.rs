@@ -37,14 +37,19 @@
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
 //!
-//! The offline plan keeps only `[planner] hover_power_headroom` of `p_max` (0.1 by default) free
-//! in its hovers (reported
-//! by the simulator), not a fading reserve: measured on `paper-default`, planning the link with
-//! its noise raised by 2, 3 and 4 dB costs 48.9, 61.7 and 123.5 kJ (38.97 kJ without; the
-//! hovers' USV stands off near the link's reach so as not to be in the sensing beams, and a
-//! reserve lengthens the hovers), the Rician law's 10⁻⁴-quantile (5.5 dB at K = 15 dB) does
-//! not plan at all (P6 over `p_max` by 98 W), and the reserve in the flying stages alone leaves
-//! P4 infeasible at P3's hover end points, which sit near the link's reach.
+//! The offline plan keeps `[planner] hover_power_headroom` of `p_max` free in its hovers (0.1
+//! by default; reported by the simulator). That default is room for the position margin, not a
+//! fading reserve; a larger headroom is one, and the only one that plans at a moderate cost:
+//! measured on `paper-default`, a headroom of 0.2, 0.25, 0.3 and 0.35 plans 39.15, 38.95, 41.04
+//! and 56.80 kJ (37.93 kJ at 0.1; 0.45 does not plan), while planning the link with its noise
+//! raised by 2, 3 and 4 dB costs 48.9, 61.7 and 123.5 kJ (38.97 kJ without, before the hover
+//! search; the hovers' USV stands off near the link's reach so as not to be in the sensing
+//! beams, and a reserve lengthens the hovers), the Rician law's 10⁻⁴-quantile (5.5 dB at
+//! K = 15 dB) does not plan at all (P6 over `p_max` by 98 W), raising it by 2 dB in the hovers
+//! alone does not plan either (P3's stand-offs sit at the unraised link's reach), and the
+//! reserve in the flying stages alone leaves P4 infeasible at P3's hover end points, which sit
+//! near the link's reach. What the headroom buys in the closed loop is in the README's Monte
+//! Carlo section.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
