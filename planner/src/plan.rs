@@ -117,6 +117,19 @@ pub struct Slot {
     pub energy_j: EnergySplit,
 }
 
+impl Slot {
+    /// Radiated power of the slot's beams, `‖w‖² + Σ_k ‖v_k‖²` (W): what (p0-8) and (p0-10)
+    /// bound by `p_max`.
+    pub fn radio_power(&self) -> f64 {
+        models::array::power(&self.w.0)
+            + self
+                .v
+                .values()
+                .map(|b| models::array::power(&b.0))
+                .sum::<f64>()
+    }
+}
+
 /// The Bi-TSPN order as written to `plan.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OrderRecord {

@@ -3,7 +3,6 @@
 //! It never looks at the solvers' own numbers.
 
 use crate::plan::{EnergyKj, EnergySplit, Mode, Plan};
-use models::array::power;
 use models::channel::comm_channel;
 use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
 use models::uav_power::uav_propulsion_power;
@@ -127,7 +126,7 @@ pub fn verify_with(scenario: &Scenario, current: &dyn CurrentField, plan: &Plan)
             Mode::Hovering => rate(hovering_comm_sinr(p, &h_c, &s.w.0, &beams)),
         };
         rate_m.check(r - p.gamma_c, n);
-        let radio = power(&s.w.0) + beams.iter().map(|b| power(b)).sum::<f64>();
+        let radio = s.radio_power();
         power_m.check(p.p_max - radio, n);
         let v_uav = (q - prev_q).norm() / p.slot;
         uav_v.check(p.v_uav_max - v_uav, n);

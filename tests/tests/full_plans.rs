@@ -168,11 +168,6 @@ fn p3_with_p6s_hover_lengths_is_searched_by_default_and_predicts_the_plan() {
     );
 }
 
-/// Radiated power of a slot's beams (W).
-fn slot_power(slot: &planner::plan::Slot) -> f64 {
-    slot.w.0.norm_squared() + slot.v.values().map(|b| b.0.norm_squared()).sum::<f64>()
-}
-
 #[test]
 fn the_hover_power_headroom_is_left_unused_in_every_hover_slot() {
     // The default plan's hovers use more than 70% of p_max somewhere, so the bound below
@@ -183,7 +178,7 @@ fn the_hover_power_headroom_is_left_unused_in_every_hover_slot() {
         plan.slots
             .iter()
             .filter(|x| x.mode == Mode::Hovering)
-            .map(slot_power)
+            .map(planner::plan::Slot::radio_power)
             .fold(0.0, f64::max)
     };
     assert!(hover_peak(&m.plan) > 0.7 * p_max, "{}", hover_peak(&m.plan));
