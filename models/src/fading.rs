@@ -58,6 +58,12 @@ pub const DEFAULT_FADING_CORRELATION: f64 = 0.9;
 /// Default NMSE of the pilot estimate (dB): ten of the `N_s` = 100 rounds at the link's
 /// per-round SNR (module documentation).
 pub const DEFAULT_CSI_NMSE_DB: f64 = -30.0;
+/// The probability of a deeper fade that the offline hovers' link reserve leaves to the
+/// in-loop replanner ([`crate::Scenario::hover_link_reserve_db`]): the link is planned to
+/// close with all of a hover slot's sensing down to this fade quantile (2.6 dB at K = 15 dB);
+/// deeper fades are met by the replanner sensing ahead in good slots, deferring in bad ones and
+/// lengthening a hover (`planner::mpc`).
+pub const LINK_RESERVE_QUANTILE: f64 = 0.02;
 /// Default outage probability per slot that the replanner's beams are designed for.
 pub const DEFAULT_OUTAGE_PROBABILITY: f64 = 1e-4;
 
@@ -123,6 +129,11 @@ impl RicianFading {
                 s * r + u * ((1.0 - r * r).max(0.0).sqrt() * sigma)
             }
         }
+    }
+    /// The fade depth (dB) exceeded with probability `q`: `−10 log₁₀` of the `q`-quantile of
+    /// `|ι|²` under the Rician law (`E|ι|² = 1`).
+    pub fn fade_depth_db(&self, q: f64) -> f64 {
+        -10.0 * self.prior().gain_quantile(q).log10()
     }
     /// The Rician law, `CN(μ, σ_s²)`: the belief with no channel state.
     pub fn prior(&self) -> LinkBelief {

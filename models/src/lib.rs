@@ -26,5 +26,6 @@ pub use fading::{ChannelState, LinkBelief, LinkModel, RicianFading};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
 pub use scenario::{
-    DEFAULT_HOVER_POWER_HEADROOM, MAX_HOVER_POWER_HEADROOM, PlannerChoices, Scenario, ScenarioError,
+    DEFAULT_HOVER_POWER_HEADROOM, MAX_HOVER_LINK_RESERVE_DB, MAX_HOVER_POWER_HEADROOM,
+    PlannerChoices, Scenario, ScenarioError,
 };

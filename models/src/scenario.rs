@@ -37,7 +37,7 @@ pub struct Scenario {
 
 /// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
 /// defaults are the method the benchmarks and the README's figures measure.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerChoices {
     /// Also refine clusterings of several targets per hover point with the hover lengths that
@@ -50,38 +50,53 @@ pub struct PlannerChoices {
     pub probed_hover_lengths: bool,
     /// Fraction of `p_max` the offline hovering beams leave unused (P6 plans with
     /// `(1 − headroom) p_max`; the plan is still verified against the whole `p_max`), so that
-    /// the in-loop replanner has power for its link margin, tracking errors and fades. In
-    /// `[0, MAX_HOVER_POWER_HEADROOM]`; [`DEFAULT_HOVER_POWER_HEADROOM`] by default. A larger
-    /// one is a fading reserve: the hovers grow longer (more energy planned) and the closed
-    /// loop meets the link in more slots (the README's Monte Carlo section measures the trade).
-    pub hover_power_headroom: f64,
+    /// the in-loop replanner has power for its link margin and tracking errors. In
+    /// `[0, MAX_HOVER_POWER_HEADROOM]`. When not given, [`Scenario::hover_power_headroom`]
+    /// resolves it: [`DEFAULT_HOVER_POWER_HEADROOM`] without a link reserve, 0 with one (the
+    /// reserve covers the replanner's link margin). A larger one is a cruder fading reserve:
+    /// the hovers grow longer and the closed loop meets the link in more slots (the README's
+    /// Monte Carlo section measures both).
+    pub hover_power_headroom: Option<f64>,
+    /// Fading reserve (dB) of the hovers' link: the offline hovers plan the UAV-USV link with
+    /// its noise raised by this much, so that a hover slot still closes the link with all of
+    /// its sensing while the link fades by up to this much; the stand-offs keep the USV
+    /// within the link's reach at the raised noise. In `[0, MAX_HOVER_LINK_RESERVE_DB]`. When
+    /// not given, [`Scenario::hover_link_reserve_db`] derives it from the `[truth]` table's
+    /// fading: 0 without fading, else the fade depth of the link's Rician law exceeded with
+    /// probability [`crate::fading::LINK_RESERVE_QUANTILE`] (2.6 dB at K = 15 dB).
+    pub hover_link_reserve_db: Option<f64>,
 }
 
-/// Default of [`PlannerChoices::hover_power_headroom`]: room for the replanner's 0.5 dB link
-/// margin and the USV's tracking error, not for fading.
+/// Default of [`PlannerChoices::hover_power_headroom`] without a link reserve: room for the
+/// replanner's 0.5 dB link margin and the USV's tracking error, not for fading.
 pub const DEFAULT_HOVER_POWER_HEADROOM: f64 = 0.1;
 
 /// Largest [`PlannerChoices::hover_power_headroom`]: beyond it the sensing beams have too
 /// little of `p_max` to plan hovers of any useful length.
 pub const MAX_HOVER_POWER_HEADROOM: f64 = 0.6;
 
-impl Default for PlannerChoices {
-    fn default() -> Self {
-        Self {
-            probed_hover_lengths: false,
-            hover_power_headroom: DEFAULT_HOVER_POWER_HEADROOM,
-        }
-    }
-}
+/// Largest [`PlannerChoices::hover_link_reserve_db`]: 6 dB quarters the link's reach in power
+/// (the hovers of `paper-default` already cost 40% more at 3 dB).
+pub const MAX_HOVER_LINK_RESERVE_DB: f64 = 6.0;
+
 
 impl PlannerChoices {
     /// Checks the ranges of the `[planner]` table.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let h = self.hover_power_headroom;
-        if !(h.is_finite() && (0.0..=MAX_HOVER_POWER_HEADROOM).contains(&h)) {
+        if let Some(h) = self.hover_power_headroom
+            && !(h.is_finite() && (0.0..=MAX_HOVER_POWER_HEADROOM).contains(&h))
+        {
             return Err(ScenarioError::Planner(format!(
                 "planner.hover_power_headroom = {h}: must be a fraction of p_max in \
                  [0, {MAX_HOVER_POWER_HEADROOM}]"
+            )));
+        }
+        if let Some(r) = self.hover_link_reserve_db
+            && !(r.is_finite() && (0.0..=MAX_HOVER_LINK_RESERVE_DB).contains(&r))
+        {
+            return Err(ScenarioError::Planner(format!(
+                "planner.hover_link_reserve_db = {r}: must be a level in dB in \
+                 [0, {MAX_HOVER_LINK_RESERVE_DB}]"
             )));
         }
         Ok(())
@@ -167,6 +182,35 @@ pub enum ScenarioError {
 }
 
 impl Scenario {
+    /// The fading reserve (dB) the offline hovers plan their link with: the `[planner]`
+    /// table's [`PlannerChoices::hover_link_reserve_db`], or when not given, 0 without fading
+    /// in `[truth]` and the fade depth [`crate::fading::RicianFading::fade_depth_db`] of its
+    /// Rician law at [`crate::fading::LINK_RESERVE_QUANTILE`] with it.
+    pub fn hover_link_reserve_db(&self) -> f64 {
+        match (
+            self.planner.hover_link_reserve_db,
+            self.truth.link(self.params.slot),
+        ) {
+            (Some(r), _) => r,
+            (None, Some(link)) => link
+                .fading
+                .fade_depth_db(crate::fading::LINK_RESERVE_QUANTILE),
+            (None, None) => 0.0,
+        }
+    }
+
+    /// The fraction of `p_max` the offline hovers leave unused: the `[planner]` table's
+    /// [`PlannerChoices::hover_power_headroom`], or when not given,
+    /// [`DEFAULT_HOVER_POWER_HEADROOM`] without a link reserve
+    /// ([`Scenario::hover_link_reserve_db`]) and 0 with one.
+    pub fn hover_power_headroom(&self) -> f64 {
+        match self.planner.hover_power_headroom {
+            Some(h) => h,
+            None if self.hover_link_reserve_db() > 0.0 => 0.0,
+            None => DEFAULT_HOVER_POWER_HEADROOM,
+        }
+    }
+
     /// The simulator's true current: the model transformed by [`Scenario::truth`].
     pub fn true_current(&self) -> TrueCurrent {
         TrueCurrent {

@@ -30,6 +30,7 @@ fn main() {
                 &((usv - qh)
                     .try_normalize(1e-9)
                     .unwrap_or(Vector2::new(1.0, 0.0))),
+                1.0,
             );
             println!(
                 "usv d={:.2} t0 d={:.2} sinr={sinr}: P6 {:.2} W; estimate (full 15.85 + 1 slot comm) {:.2}",

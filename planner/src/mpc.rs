@@ -75,6 +75,11 @@ pub const MPC_ITERATIONS: usize = 4;
 /// rule): up to designing for the 99th percentile's complement, an outage nine times in ten.
 pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
 
+/// The most slots the replanner lengthens one hover by (rule step 3 of the module
+/// documentation), each one hover slot of energy more than planned (about 0.19 kJ on
+/// `paper-default`).
+pub const MAX_HOVER_EXTENSION: usize = 3;
+
 /// Default look-ahead (slots) of an in-loop P4 re-solve: long enough to recover a tracking
 /// error of a few metres within the UAV's and USV's speed limits, short enough that a replan
 /// costs a few milliseconds however long the leg.
@@ -97,6 +102,10 @@ pub struct MpcOptions {
     /// Slots a flying re-solve looks ahead: beyond them the offline plan's positions stand, so
     /// the re-solve ends at the plan's positions `horizon` slots on (or at the stage's end).
     pub horizon: usize,
+    /// How much (m) the re-solves grow each obstacle's safety radius beyond the plan's, so that
+    /// the USV's tracking error does not carry it into the circle (0 by default; the simulator
+    /// sets it from its position measurements' noise, `sim::run::OBSTACLE_NOISE_SIGMAS`).
+    pub obstacle_margin: f64,
 }
 
 impl Default for MpcOptions {
@@ -108,6 +117,7 @@ impl Default for MpcOptions {
             hover_trust: 0.5,
             arrival_speed: 4.0,
             horizon: MPC_HORIZON,
+            obstacle_margin: 0.0,
         }
     }
 }
@@ -160,6 +170,14 @@ pub struct LinkDesign {
     pub sensing_kept: f64,
     /// `p_max` could not cover the outage-bounded link with all of the slot's sensing.
     pub power_bound: bool,
+    /// The hover is lengthened by this slot (rule step 3 of the module documentation): the
+    /// simulator flies the same plan slot again next, and the mission runs a slot behind the
+    /// plan from here on (see [`Mpc::extend_hover`]).
+    pub extends_hover: bool,
+    /// The link could not close in this slot even alone at `p_max` (at the belief's median
+    /// gain): the slot's power went to sensing instead (rule step 2 of the module
+    /// documentation).
+    pub link_lost: bool,
 }
 
 impl LinkDesign {
@@ -171,6 +189,8 @@ impl LinkDesign {
             margin_db: 10.0 * (belief.mean_gain() / x).log10(),
             sensing_kept: 1.0,
             power_bound: false,
+            extends_hover: false,
+            link_lost: false,
         }
     }
 
@@ -187,6 +207,19 @@ impl LinkDesign {
     pub fn offline(belief: &LinkBelief) -> LinkDesign {
         LinkDesign::at(belief, 1.0)
     }
+}
+
+/// How far a hover slot under fading senses ahead (step 0 of the module documentation's
+/// rule): the fractions of the way from a target's share to its whole remaining requirement
+/// tried, in order, before the share itself.
+pub const SENSE_AHEAD: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
+
+/// A hover slot's sensing: its scheduled targets, whether this is a target's last planned slot
+/// of the hover, and each target's whole remaining requirement (linear SNR, with the margin).
+struct Shares {
+    now: Vec<ScheduledTarget>,
+    last: Vec<bool>,
+    rest: Vec<f64>,
 }
 
 /// A stage's slot range in the plan (1-based, inclusive).
@@ -210,6 +243,14 @@ pub struct Mpc<'a> {
     previous: Option<(usize, FlyingTrajectory)>,
     /// P6 prices (∂power/∂b) of the remaining hover slots.
     prices: BTreeMap<usize, Vector2<f64>>,
+    /// Slots the hovers were lengthened by so far: the mission runs that many slots behind
+    /// the plan.
+    inserted: usize,
+    /// The first slot of the last lengthened hover and how many slots it was lengthened by.
+    lengthened: (usize, usize),
+    /// The scenario's obstacles with their safety radius grown by the options'
+    /// `obstacle_margin`: what the re-solves keep the USV out of.
+    obstacles: Vec<models::Obstacle>,
 }
 
 impl<'a> Mpc<'a> {
@@ -254,7 +295,58 @@ impl<'a> Mpc<'a> {
             spans,
             previous: None,
             prices: BTreeMap::new(),
+            inserted: 0,
+            lengthened: (0, 0),
+            obstacles: scenario
+                .obstacles
+                .iter()
+                .map(|o| models::Obstacle {
+                    radius: o.radius + options.obstacle_margin,
+                    ..*o
+                })
+                .collect(),
         }
+    }
+
+    /// Records that the simulator flies plan slot `n`, a hover slot whose command
+    /// [extends the hover](LinkDesign::extends_hover), once more: the mission's clock (for the
+    /// current's predictions) runs a slot further behind the plan's.
+    pub fn extend_hover(&mut self, n: usize) {
+        let first = self.span_of(n).first;
+        self.lengthened = match self.lengthened {
+            (f, k) if f == first => (f, k + 1),
+            _ => (first, 1),
+        };
+        self.inserted += 1;
+    }
+
+    /// `b` moved radially out of every grown obstacle circle it lies in (onto its boundary):
+    /// the USV's set-point keeps the options' `obstacle_margin` beyond the safety radius also
+    /// where no re-solve placed it (the last hover slot heads for the plan's position) or where
+    /// a re-solve's linearized keep-out let it in.
+    fn keep_clear(&self, mut b: Vector2<f64>) -> Vector2<f64> {
+        for o in &self.obstacles {
+            let d = b - o.center;
+            if d.norm() < o.radius {
+                b = o.center + d.try_normalize(1e-9).unwrap_or(Vector2::new(1.0, 0.0)) * o.radius;
+            }
+        }
+        b
+    }
+
+    /// Slots the hovers were lengthened by so far.
+    pub fn inserted_slots(&self) -> usize {
+        self.inserted
+    }
+
+    /// Whether the hover of slot `n` may be lengthened by one more slot.
+    fn may_extend(&self, n: usize) -> bool {
+        let span = self.span_of(n);
+        let done = match self.lengthened {
+            (f, k) if f == span.first => k,
+            _ => 0,
+        };
+        n == span.last && done < MAX_HOVER_EXTENSION
     }
 
     fn span_of(&self, n: usize) -> Span {
@@ -427,13 +519,13 @@ impl<'a> Mpc<'a> {
             let mut stage = FlyingStage {
                 params: p,
                 current: &s.current,
-                obstacles: &s.obstacles,
+                obstacles: &self.obstacles,
                 uav_from: uav,
                 uav_to: q_end,
                 usv_from: usv,
                 usv_to: b_end,
                 slots: remaining,
-                start_time: (n - 1) as f64 * dt,
+                start_time: (n - 1 + self.inserted) as f64 * dt,
                 max_iterations: MPC_ITERATIONS,
                 terminal_speed: arriving.then_some(self.options.arrival_speed),
                 fixed_uav: false,
@@ -450,7 +542,7 @@ impl<'a> Mpc<'a> {
                 }
             }
         };
-        let (q1, b1) = (traj.uav[1], traj.usv[1]);
+        let (q1, b1) = (traj.uav[1], self.keep_clear(traj.usv[1]));
         let q3 = at_altitude(p, &q1);
         let (w, design) = self.flying_beam(&q3, &b1, link);
         self.previous = Some((span.first, traj));
@@ -471,13 +563,7 @@ impl<'a> Mpc<'a> {
     /// shares over the rest of the hover, rescaled so that the slots `n..` deliver its remaining
     /// requirement. A target with need left but no planned slot left gets it all now. The
     /// second value says, per target, whether `m` is its last planned slot.
-    fn schedule_at(
-        &self,
-        m: usize,
-        n: usize,
-        span: Span,
-        sensed: &[f64],
-    ) -> (Vec<ScheduledTarget>, Vec<bool>) {
+    fn schedule_at(&self, m: usize, n: usize, span: Span, sensed: &[f64]) -> Shares {
         let s = self.scenario;
         let p = &s.params;
         let mut remaining_share: BTreeMap<usize, f64> = BTreeMap::new();
@@ -492,6 +578,7 @@ impl<'a> Mpc<'a> {
             |k: usize| (p.gamma_s_total() - sensed[k]).max(0.0) * self.options.sensing_margin;
         let mut out = Vec::new();
         let mut last = Vec::new();
+        let mut rest = Vec::new();
         for (&k, &g) in &self.planned_share[m - 1] {
             let total = remaining_share[&k];
             if need(k) > 0.0 && total > 0.0 {
@@ -501,6 +588,7 @@ impl<'a> Mpc<'a> {
                     sinr: g * need(k) / total,
                 });
                 last.push(last_slot[&k] == m);
+                rest.push(need(k));
             }
         }
         if m == n {
@@ -532,9 +620,14 @@ impl<'a> Mpc<'a> {
                     sinr: need(k),
                 });
                 last.push(true);
+                rest.push(need(k));
             }
         }
-        (out, last)
+        Shares {
+            now: out,
+            last,
+            rest,
+        }
     }
 
     /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
@@ -547,10 +640,10 @@ impl<'a> Mpc<'a> {
         n: usize,
         q3: &nalgebra::Vector3<f64>,
         b1: &Vector2<f64>,
-        sched: &[ScheduledTarget],
-        last: &[bool],
+        shares: &Shares,
         link: &LinkBelief,
     ) -> Result<(crate::stage::beams::SlotBeams, LinkDesign), String> {
+        let (sched, last) = (&shares.now[..], &shares.last[..]);
         let q = Vector2::new(q3.x, q3.y);
         let radial = (b1 - q)
             .try_normalize(1e-9)
@@ -562,8 +655,29 @@ impl<'a> Mpc<'a> {
         let full = LinkDesign::bounded(link, x, eps);
         let m0 = self.options.link_margin_db;
         let requested: f64 = sched.iter().map(|t| t.sinr).sum();
-        // Step 1: the position margins, robust first, with all the sensing.
         let pm = self.designed(m0, x);
+        // Step 0: under fading, sense ahead (the module documentation's rule).
+        if self.scenario.truth.fading && last.iter().any(|&l| !l) {
+            for f in SENSE_AHEAD {
+                let ahead: Vec<ScheduledTarget> = sched
+                    .iter()
+                    .zip(last)
+                    .zip(&shares.rest)
+                    .map(|((t, &is_last), &rest)| ScheduledTarget {
+                        sinr: if is_last {
+                            t.sinr
+                        } else {
+                            t.sinr + f * (rest - t.sinr).max(0.0)
+                        },
+                        ..*t
+                    })
+                    .collect();
+                if let Ok(b) = solve_slot(&pm, q3, b1, &ahead, Budget::Hard) {
+                    return Ok((b, full));
+                }
+            }
+        }
+        // Step 1: the position margins, robust first, with all the sensing.
         if let Ok(b) = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard) {
             return Ok((b, full));
         }
@@ -605,15 +719,70 @@ impl<'a> Mpc<'a> {
             d.power_bound = true;
             (b, d)
         };
-        // Step 2: defer the shares that later slots make up.
         let pmm = self.designed(m_low, x);
-        for scale in [0.8, 0.6, 0.3, 0.0] {
-            let less = scaled(&|is_last| if is_last { 1.0 } else { scale });
-            if let Ok(b) = solve_slot(&pmm, q3, b1, &less, Budget::Hard) {
-                return Ok(traded(b, &less, x, Some(eps)));
+        // The shares `share(f)` of the largest fraction `f` (to 1/64) that fits beside the link
+        // of `params`, and their beams, when the shares at `f = 0` fit; by bisection.
+        type Fit = (Vec<ScheduledTarget>, crate::stage::beams::SlotBeams);
+        let largest =
+            |share: &dyn Fn(f64) -> Vec<ScheduledTarget>, params: &models::Params| -> Option<Fit> {
+                let fit = |f: f64| {
+                    let less = share(f);
+                    solve_slot(params, q3, b1, &less, Budget::Hard)
+                        .ok()
+                        .map(|b| (less, b))
+                };
+                let mut best = fit(0.0)?;
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                for _ in 0..6 {
+                    let mid = 0.5 * (lo + hi);
+                    match fit(mid) {
+                        Some(found) => (lo, best) = (mid, found),
+                        None => hi = mid,
+                    }
+                }
+                Some(best)
+            };
+        // The link is lost in this slot: not even alone at `p_max` does it close at the
+        // belief's median gain. Then the slot senses all it can (ahead too): the later slots
+        // have that much less to do.
+        let median = link.gain_quantile(0.5);
+        if solve_slot(&self.designed(m_low, median), q3, b1, &[], Budget::Hard).is_err() {
+            let ahead = |f: f64| -> Vec<ScheduledTarget> {
+                sched
+                    .iter()
+                    .zip(&shares.rest)
+                    .map(|(t, &rest)| ScheduledTarget {
+                        sinr: f * rest.max(t.sinr),
+                        ..*t
+                    })
+                    .filter(|t| t.sinr > 0.0)
+                    .collect()
+            };
+            // The link's constraint at a gain 10⁶ times the nominal one costs nothing.
+            if let Some((most, beams)) = largest(&ahead, &self.designed(m_low, 1e6)) {
+                let (beams, mut d) = traded(beams, &most, median, None);
+                d.outage = 1.0;
+                d.link_lost = true;
+                return Ok((beams, d));
             }
         }
-        // Step 3: relax the link's outage probability, keeping the last shares.
+        // Step 2: defer the shares that later slots make up, as little as fits.
+        let defer = |f: f64| scaled(&|is_last| if is_last { 1.0 } else { f });
+        if let Some((less, b)) = largest(&defer, &pmm) {
+            return Ok(traded(b, &less, x, Some(eps)));
+        }
+        // Step 3: in the hover's last slot, lengthen it by a slot rather than relax the link:
+        // the last shares are deferred too, as little as fits, and the repeated slot makes
+        // them up.
+        if last.iter().any(|&l| l) && self.may_extend(n) {
+            let all = |f: f64| scaled(&|_| f);
+            if let Some((less, b)) = largest(&all, &pmm) {
+                let (b, mut d) = traded(b, &less, x, Some(eps));
+                d.extends_hover = true;
+                return Ok((b, d));
+            }
+        }
+        // Step 4: relax the link's outage probability, keeping the last shares.
         let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
         let (mut relaxed, mut relaxed_eps) = (x, eps);
         for e in RELAXED_OUTAGES {
@@ -627,7 +796,7 @@ impl<'a> Mpc<'a> {
                 return Ok(traded(b, &last_only, relaxed, Some(e)));
             }
         }
-        // Step 3, last: the link takes the power the last shares leave: the least design gain
+        // Step 4, last: the link takes the power the last shares leave: the least design gain
         // that fits (the most link power), by bisection in log gain between `relaxed`, which
         // does not fit, and 10⁴ times it (to a factor 10^(4/2¹⁴), 0.0024 dB).
         let fits = |g: f64| solve_slot(&self.designed(m_low, g), q3, b1, &last_only, Budget::Hard);
@@ -642,7 +811,7 @@ impl<'a> Mpc<'a> {
             }
             return Ok(traded(best, &last_only, hi, None));
         }
-        // Step 4: scale every share, the last ones too, the link at the most relaxed bound.
+        // Step 5: scale every share, the last ones too, the link at the most relaxed bound.
         let pe = self.designed(m_low, relaxed);
         for scale in [0.8, 0.5] {
             let less = scaled(&|_| scale);
@@ -653,7 +822,7 @@ impl<'a> Mpc<'a> {
         if let Ok(b) = solve_slot(&pe, q3, b1, &[], Budget::Hard) {
             return Ok(traded(b, &[], relaxed, Some(relaxed_eps)));
         }
-        // Step 5: the link alone at p_max. Its power is inversely proportional to the design
+        // Step 6: the link alone at p_max. Its power is inversely proportional to the design
         // gain, so the gain that takes exactly p_max is `relaxed` times the power it needs at
         // `relaxed` over p_max.
         let p = &self.scenario.params;
@@ -682,7 +851,7 @@ impl<'a> Mpc<'a> {
                 return Ok(traded(b, &[], fit, None));
             }
         }
-        // Step 6: the least excess over the budget.
+        // Step 7: the least excess over the budget.
         let pm = self.designed(m_low, x);
         solve_slot(
             &pm,
@@ -727,8 +896,8 @@ impl<'a> Mpc<'a> {
                 command.link = design;
             }
             Mode::Hovering => {
-                let (sched, last) = self.schedule_at(n, n, span, sensed);
-                if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &sched, &last, link) {
+                let shares = self.schedule_at(n, n, span, sensed);
+                if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
                     command.link = design;
@@ -752,7 +921,7 @@ impl<'a> Mpc<'a> {
         let q = self.pos(span.last).0;
         let q3 = at_altitude(p, &q);
         let pm = self.margined(self.options.link_margin_db);
-        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed).0;
+        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed).now;
         // The remaining USV path: the offline plan's, starting at the measurement. The re-solve
         // may move it by at most `hover_trust` from the offline path, which the offline P5
         // optimized jointly with the beams of every slot.
@@ -783,19 +952,19 @@ impl<'a> Mpc<'a> {
             let step = UsvStep {
                 params: p,
                 current: &s.current,
-                obstacles: &s.obstacles,
+                obstacles: &self.obstacles,
                 path: &path,
                 price: &price,
                 radius: self.options.hover_trust,
-                start_time: (n - 1) as f64 * dt,
+                start_time: (n - 1 + self.inserted) as f64 * dt,
             };
             path = step.solve().map_err(|e| format!("P7: {e}"))?;
         } else {
             path[1] = offline[1];
         }
-        let b1 = path[1];
-        let (now, last) = self.schedule_at(n, n, span, sensed);
-        let (beams, design) = self.hover_beams(n, &q3, &b1, &now, &last, link)?;
+        let b1 = self.keep_clear(path[1]);
+        let shares = self.schedule_at(n, n, span, sensed);
+        let (beams, design) = self.hover_beams(n, &q3, &b1, &shares, link)?;
         self.prices.insert(n, beams.usv_gradient);
         Ok(Command {
             uav_velocity: (q - uav) / dt,

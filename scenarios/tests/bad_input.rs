@@ -252,7 +252,7 @@ fn the_planner_table_sets_its_choices_and_rejects_unknown_keys() {
 
 #[test]
 fn the_hover_power_headroom_is_a_fraction_of_p_max_in_range() {
-    let headroom = |text: &str| load(text).unwrap().scenario.planner.hover_power_headroom;
+    let headroom = |text: &str| load(text).unwrap().scenario.hover_power_headroom();
     assert_eq!(headroom(GOOD), models::DEFAULT_HOVER_POWER_HEADROOM);
     let chosen = format!("{GOOD}\n[planner]\nhover_power_headroom = 0.3\n");
     assert_eq!(headroom(&chosen), 0.3);

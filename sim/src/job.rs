@@ -212,8 +212,9 @@ fn link_line(s: &RunSummary) -> String {
     let l = &s.link;
     let t = &s.truth;
     let reserve = format!(
-        "offline hovers reserved {:.2} W of p_max (least left {:.2} W)",
-        l.hover_reserve_w, l.hover_reserve_min_w
+        "offline hovers reserved {:.2} W of p_max (least left {:.2} W) and planned the link \
+         {:.2} dB below the nominal channel",
+        l.hover_reserve_w, l.hover_reserve_min_w, l.hover_link_reserve_db
     );
     if !t.fading {
         return format!("link: no fading (iota = 1); {reserve}");
@@ -223,7 +224,7 @@ fn link_line(s: &RunSummary) -> String {
         "link: Rician K = {:.1} dB, correlation {:.2}, channel state {} (pilot NMSE {:.1} dB), \
          eps {:.0e}: outage {outages}/{} slots (rate {:.3}%, design expected {:.3}); fading margin \
          mean {:.2} dB, max {:.2} dB; p_max bound in {} slots (outage relaxed in {}, sensing kept \
-         {:.0}%); {reserve}",
+         {:.0}%; hovers lengthened by {} slots; link given up for sensing in {}); {reserve}",
         t.rician_k_db,
         l.correlation,
         l.channel_state,
@@ -237,5 +238,7 @@ fn link_line(s: &RunSummary) -> String {
         l.power_bound_slots,
         l.outage_relaxed_slots,
         100.0 * l.sensing_kept_when_bound,
+        l.inserted_slots,
+        l.link_lost_slots,
     )
 }

@@ -89,14 +89,15 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
         );
         let l = &s.link;
         println!(
-            "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2})",
+            "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2}); hovers lengthened by {:.2} slots per run",
             l.channel_state,
             l.outage_probability,
             100.0 * l.outage_rate,
             l.margin_db.mean,
             l.margin_db.p95,
             l.power_bound_slots.mean,
-            l.outage_relaxed_slots.mean
+            l.outage_relaxed_slots.mean,
+            l.inserted_slots.mean
         );
         if let Some(ol) = &s.open_loop {
             println!(

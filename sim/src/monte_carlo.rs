@@ -21,8 +21,8 @@
 use crate::output::{write_atomic, write_json};
 use crate::run::{RunOptions, simulate, splitmix};
 use crate::world::WorldOptions;
-use models::Truth;
 use models::fading::{ChannelState, resolve_correlation};
+use models::{Scenario, Truth};
 use rayon::prelude::*;
 use scenarios::Definition;
 use serde::{Deserialize, Serialize};
@@ -169,6 +169,8 @@ pub struct Row {
     pub power_bound_slots: usize,
     /// Of those, slots where the link's outage probability was relaxed.
     pub outage_relaxed_slots: usize,
+    /// Slots the loop inserted into hovers (a hover lengthened rather than the link relaxed).
+    pub inserted_slots: usize,
     /// Slots where some constraint failed (rate, power, speed, obstacle or a collision).
     pub violation_slots: usize,
     /// Why the run failed; empty when it did not.
@@ -185,13 +187,13 @@ pub struct Row {
 
 const TIMINGS_HEADER: &str = "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms";
 
-const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,error";
+const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,inserted_slots,error";
 
 impl Row {
     fn csv(&self) -> String {
         let d = &self.draw;
         format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},{:.6},{},{:.6},{:e},{:.6},{},{},{},\"{}\"",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},{:.6},{},{:.6},{:e},{:.6},{},{},{},{},\"{}\"",
             self.run,
             d.seed,
             d.layout_seed,
@@ -224,13 +226,16 @@ impl Row {
             self.power_bound_slots,
             self.outage_relaxed_slots,
             self.violation_slots,
+            self.inserted_slots,
             self.error.replace('"', "'").replace('\n', " "),
         )
     }
 }
 
-/// Plans and flies run `i`.
-pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: bool) -> Row {
+/// Run `i`'s draw, its scenario (the redrawn layout and the `[truth]` of the draw) and the
+/// simulator's options: what [`run_one`] plans and flies, for a user who wants to fly one run
+/// of a study again.
+pub fn run_setup(def: &Definition, study_seed: u64, i: usize) -> (Draw, Scenario, RunOptions) {
     let d = draw(def, study_seed, i);
     let mut s = def.scenario.clone();
     if d.layout_seed != 0 {
@@ -259,6 +264,21 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         csi_nmse_db: d.csi_nmse_db,
         outage_probability: d.outage_probability,
     };
+    let options = RunOptions {
+        world: WorldOptions {
+            usv_thrust_scale: d.thrust_fraction,
+            ..WorldOptions::default()
+        },
+        measurement_noise: d.position_noise,
+        noise_seed: d.seed ^ 0xA5A5,
+        ..RunOptions::default()
+    };
+    (d, s, options)
+}
+
+/// Plans and flies run `i`.
+pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: bool) -> Row {
+    let (d, s, options) = run_setup(def, study_seed, i);
     let mut row = Row {
         run: i,
         draw: d.clone(),
@@ -276,6 +296,7 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         margin_db_mean: f64::NAN,
         power_bound_slots: 0,
         outage_relaxed_slots: 0,
+        inserted_slots: 0,
         violation_slots: 0,
         error: String::new(),
         plan_ms: 0.0,
@@ -297,15 +318,6 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
             return row;
         }
     };
-    let options = RunOptions {
-        world: WorldOptions {
-            usv_thrust_scale: d.thrust_fraction,
-            ..WorldOptions::default()
-        },
-        measurement_noise: d.position_noise,
-        noise_seed: d.seed ^ 0xA5A5,
-        ..RunOptions::default()
-    };
     // The link's Rician fading process and channel state are in `s.truth` (crate::link).
     let (_, closed) = simulate(&s, &mission.plan, &options, None);
     row.planned_kj = closed.planned_total_kj;
@@ -321,6 +333,7 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
     row.margin_db_mean = closed.link.margin_db_mean;
     row.power_bound_slots = closed.link.power_bound_slots;
     row.outage_relaxed_slots = closed.link.outage_relaxed_slots;
+    row.inserted_slots = closed.link.inserted_slots;
     row.violation_slots = closed.slots - closed.slots_all_ok;
     if compare_open_loop {
         let open_options = RunOptions {
@@ -425,6 +438,8 @@ pub struct StudyLink {
     pub power_bound_slots: Stats,
     /// Slots per run where the link's outage probability was relaxed.
     pub outage_relaxed_slots: Stats,
+    /// Slots per run the loop inserted into hovers.
+    pub inserted_slots: Stats,
 }
 
 /// Mean wall-clock times of a study's runs (ms).
@@ -515,6 +530,7 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
             margin_db: Stats::of(ok.iter().map(|r| r.margin_db_mean)),
             power_bound_slots: Stats::of(ok.iter().map(|r| r.power_bound_slots as f64)),
             outage_relaxed_slots: Stats::of(ok.iter().map(|r| r.outage_relaxed_slots as f64)),
+            inserted_slots: Stats::of(ok.iter().map(|r| r.inserted_slots as f64)),
         },
         open_loop: open,
         failures: rows
@@ -597,6 +613,7 @@ fn parse_row(line: &str) -> Option<Row> {
         power_bound_slots: n(29),
         outage_relaxed_slots: n(30),
         violation_slots: n(31),
+        inserted_slots: n(32),
         error: error.trim_end_matches('"').to_string(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,

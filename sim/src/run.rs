@@ -53,6 +53,13 @@ impl Default for RunOptions {
     }
 }
 
+/// The replanner keeps the USV's set-points this many standard deviations of the position
+/// measurements' noise beyond the obstacles' safety circles (`MpcOptions::obstacle_margin`):
+/// measured on 60 Monte Carlo runs of `paper-default` (noise 0.3 m), a margin of 1 m left one
+/// slot inside a circle, none 22 and 0.5 m 23 (a measured position inside the margin is pushed
+/// out, so the margin has to exceed the noise to help).
+pub const OBSTACLE_NOISE_SIGMAS: f64 = 10.0 / 3.0;
+
 /// A deterministic standard normal draw for `(seed, a, b)` (SplitMix64 and Box-Muller), so that
 /// runs do not depend on thread scheduling.
 pub fn normal(seed: u64, a: u64, b: u64) -> f64 {
@@ -73,8 +80,15 @@ pub fn splitmix(mut z: u64) -> u64 {
 /// One slot, planned and realized.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SlotRecord {
-    /// Slot index.
+    /// Slot index of the mission (1-based): the plan's slot index plus the slots the loop
+    /// inserted into hovers before it.
     pub n: usize,
+    /// The plan's slot this slot flies.
+    pub plan_slot: usize,
+    /// The loop inserted this slot: it flies the previous slot's plan slot again, because that
+    /// slot lengthened its hover ([`planner::mpc::LinkDesign::extends_hover`]). Its planned
+    /// energy is zero.
+    pub inserted: bool,
     /// Flying or hovering.
     pub mode: Mode,
     /// Stage index.
@@ -124,8 +138,12 @@ pub struct SlotRecord {
     pub design_outage: f64,
     /// `p_max` could not cover the outage-bounded link with all of the slot's sensing.
     pub power_bound: bool,
-    /// Fraction of the slot's scheduled sensing SINR that was kept.
+    /// Fraction of the slot's scheduled sensing SINR that was kept (above 1 where the slot
+    /// sensed ahead).
     pub sensing_kept: f64,
+    /// The link could not close even alone at `p_max`: the slot's power went to sensing
+    /// ([`planner::mpc::LinkDesign::link_lost`]).
+    pub link_lost: bool,
     /// Least obstacle clearance of the USV (m).
     pub clearance: f64,
     /// Hull contact with an obstacle during the slot.
@@ -266,11 +284,19 @@ pub struct LinkReport {
     pub outage_relaxed_slots: usize,
     /// Mean fraction of the scheduled sensing kept in the power-bound slots (1 when none).
     pub sensing_kept_when_bound: f64,
-    /// Power the offline hovers reserved for the loop (W): `[planner] hover_power_headroom` of
-    /// `p_max`.
+    /// Power the offline hovers reserved for the loop (W): the resolved `[planner]
+    /// hover_power_headroom` ([`models::Scenario::hover_power_headroom`]) of `p_max`.
     pub hover_reserve_w: f64,
     /// Least power the plan's hover slots left unused (W).
     pub hover_reserve_min_w: f64,
+    /// Fading reserve (dB) the offline hovers planned their link with
+    /// ([`models::Scenario::hover_link_reserve_db`]).
+    pub hover_link_reserve_db: f64,
+    /// Slots the loop inserted into hovers (each lengthened its hover by a slot rather than
+    /// relax the link in its last slot).
+    pub inserted_slots: usize,
+    /// Slots where the link could not close even alone at `p_max` and the slot sensed instead.
+    pub link_lost_slots: usize,
 }
 
 /// A given sequence of true fading coefficients by slot, instead of the draws of the scenario's
@@ -290,45 +316,64 @@ pub fn simulate(
     let p = &scenario.params;
     let truth = scenario.true_current();
     let mut world = World::new(scenario, options.world);
-    let mut mpc = Mpc::new(scenario, plan, options.mpc);
+    let mpc_options = MpcOptions {
+        obstacle_margin: options
+            .mpc
+            .obstacle_margin
+            .max(OBSTACLE_NOISE_SIGMAS * options.measurement_noise),
+        ..options.mpc
+    };
+    let mut mpc = Mpc::new(scenario, plan, mpc_options);
     let mut sensed = vec![0.0; scenario.targets.len()];
     let mut records = Vec::with_capacity(plan.slots.len());
     let mut prev = world.state();
     let mut link = LinkProcess::new(scenario);
-    for slot in &plan.slots {
+    // The plan's slots in order; a hover slot whose command lengthens the hover is flown again
+    // (the mission then runs a slot behind the plan: `t` counts the slots flown).
+    let mut i = 0;
+    while let Some(slot) = plan.slots.get(i) {
         let n = slot.n;
+        let t = records.len() + 1;
+        let inserted = records
+            .last()
+            .is_some_and(|r: &SlotRecord| r.plan_slot == n);
         // What the replanner measures: the true positions plus sensor noise.
         let sigma = options.measurement_noise;
         let noisy = |p: Vector2<f64>, which: u64| {
             if sigma > 0.0 {
                 p + Vector2::new(
-                    normal(options.noise_seed, n as u64, 4 * which),
-                    normal(options.noise_seed, n as u64, 4 * which + 1),
+                    normal(options.noise_seed, t as u64, 4 * which),
+                    normal(options.noise_seed, t as u64, 4 * which + 1),
                 ) * sigma
             } else {
                 p
             }
         };
         let (uav_meas, usv_meas) = (noisy(prev.uav, 0), noisy(prev.usv, 1));
-        let fade = link.slot(n, fading.map(|f| f(n)));
+        let fade = link.slot(t, fading.map(|f| f(t)));
         let cmd = if options.replan {
             let mut c = mpc.step(n, uav_meas, usv_meas, &sensed, &fade.belief);
             // Beams for where the vehicles will actually be: predict the slot with the model
             // current and re-design if the prediction misses the command's targets.
-            let t = std::time::Instant::now();
+            let clock = std::time::Instant::now();
             let pred = world.predict(&scenario.current, c.uav_velocity, c.usv_velocity);
             if (pred.uav - c.uav_target).norm() > PREDICTION_TOLERANCE
                 || (pred.usv - c.usv_target).norm() > PREDICTION_TOLERANCE
             {
                 mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed, &fade.belief);
             }
-            c.solve_ms += t.elapsed().as_secs_f64() * 1e3;
+            c.solve_ms += clock.elapsed().as_secs_f64() * 1e3;
             c
         } else {
             let mut c = mpc.offline(n, uav_meas, usv_meas, false);
             c.link = LinkDesign::offline(&fade.belief);
             c
         };
+        if cmd.link.extends_hover {
+            mpc.extend_hover(n);
+        } else {
+            i += 1;
+        }
         let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
         let now = world.state();
         let q3 = at_altitude(p, &now.uav);
@@ -358,7 +403,7 @@ pub fn simulate(
         let realized = EnergySplit {
             uav_propulsion: p.slot * uav_propulsion_power(p, uav_speed),
             uav_radio: p.slot * (comm_power + sensing_power),
-            usv: usv_slot_energy(p, &truth, &prev.usv, &now.usv, (n - 1) as f64 * p.slot),
+            usv: usv_slot_energy(p, &truth, &prev.usv, &now.usv, (t - 1) as f64 * p.slot),
         };
         let clearance = scenario
             .obstacles
@@ -367,7 +412,9 @@ pub fn simulate(
             .fold(f64::INFINITY, f64::min);
         let tol = 1e-4;
         records.push(SlotRecord {
-            n,
+            n: t,
+            plan_slot: n,
+            inserted,
             mode: slot.mode,
             stage: slot.stage,
             planned_uav: Vector2::new(slot.uav.x, slot.uav.y),
@@ -378,7 +425,12 @@ pub fn simulate(
             commanded_usv: cmd.usv_target,
             uav_speed,
             usv_speed,
-            planned: slot.energy_j,
+            // A slot the loop inserted into a hover was not planned.
+            planned: if inserted {
+                EnergySplit::default()
+            } else {
+                slot.energy_j
+            },
             realized,
             comm_power,
             sensing_power,
@@ -394,6 +446,7 @@ pub fn simulate(
             design_outage: cmd.link.outage,
             power_bound: cmd.link.power_bound,
             sensing_kept: cmd.link.sensing_kept,
+            link_lost: cmd.link.link_lost,
             clearance,
             contact: physics.contact,
             saturated: physics.usv_saturated,
@@ -551,19 +604,22 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
         } else {
             bound.iter().map(|r| r.sensing_kept).sum::<f64>() / bound.len() as f64
         },
-        hover_reserve_w: scenario.planner.hover_power_headroom * p.p_max,
+        hover_reserve_w: scenario.hover_power_headroom() * p.p_max,
         hover_reserve_min_w: if hover_reserve_min_w.is_finite() {
             hover_reserve_min_w
         } else {
             p.p_max
         },
+        hover_link_reserve_db: scenario.hover_link_reserve_db(),
+        inserted_slots: records.iter().filter(|r| r.inserted).count(),
+        link_lost_slots: records.iter().filter(|r| r.link_lost).count(),
     }
 }
 
 /// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
 pub fn slots_csv(records: &[SlotRecord]) -> String {
     let mut out = String::from(
-        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept\n",
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost\n",
     );
     let (mut cp, mut cr) = (0.0, 0.0);
     for r in records {
@@ -579,7 +635,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             Mode::Hovering => "hovering",
         };
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6}\n",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{}\n",
             r.n,
             mode,
             r.stage,
@@ -622,6 +678,9 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             r.design_outage,
             r.power_bound,
             r.sensing_kept,
+            r.plan_slot,
+            r.inserted,
+            r.link_lost,
         ));
     }
     out

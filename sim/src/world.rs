@@ -19,6 +19,11 @@ use rapier3d::prelude::*;
 /// Position-feedback gain of the vehicles' tracking controllers (1/s).
 pub const POSITION_GAIN: f64 = 4.0;
 
+/// Fraction of a speed limit the autopilots track at most: the force loop overshoots the
+/// wanted velocity by up to about 0.02% (measured: 20.004 m/s for the UAV's 20 m/s limit in a
+/// Monte Carlo run), so it aims 0.1% below the limit.
+pub const SPEED_CAP: f64 = 0.999;
+
 /// Physical options of the world.
 #[derive(Debug, Clone, Copy)]
 pub struct WorldOptions {
@@ -286,7 +291,8 @@ impl World {
         for _ in 0..substeps {
             let s = self.state();
             let tau = self.time - slot_start + dt;
-            // The wanted velocity never exceeds the vehicle's speed limit (p18h).
+            // The wanted velocity never exceeds the vehicle's speed limit (p18h), with the
+            // autopilot's margin [`SPEED_CAP`].
             let clamp = |v: Vector2<f64>, max: f64| {
                 if v.norm() > max {
                     v * (max / v.norm())
@@ -296,11 +302,11 @@ impl World {
             };
             let want_uav = clamp(
                 uav_velocity + (start.uav + uav_velocity * tau - s.uav) * POSITION_GAIN,
-                self.params.v_uav_max,
+                self.params.v_uav_max * SPEED_CAP,
             );
             let want_usv = clamp(
                 usv_velocity + (start.usv + usv_velocity * tau - s.usv) * POSITION_GAIN,
-                self.params.v_usv_max,
+                self.params.v_usv_max * SPEED_CAP,
             );
             // UAV: force towards the wanted velocity, saturated.
             let m = self.options.uav_mass;

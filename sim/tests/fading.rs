@@ -81,10 +81,21 @@ fn a_fade_p_max_cannot_cover_is_traded_by_the_rule_and_reported() {
             continue;
         }
         // Every outage is a slot whose link took what p_max allowed, at a reported outage
-        // probability above ε.
+        // probability above ε, or a hover slot whose link could not close even alone at p_max
+        // and that sensed instead.
         assert!(r.power_bound && r.design_outage > eps, "slot {}", r.n);
-        assert!(r.design_gain > r.fading_gain);
+        if r.link_lost {
+            assert_eq!(r.mode, planner::plan::Mode::Hovering, "slot {}", r.n);
+            assert_eq!(r.design_outage, 1.0, "slot {}", r.n);
+            assert!(r.comm_power < 1e-3 * p.p_max, "slot {}", r.n);
+        } else {
+            assert!(r.design_gain > r.fading_gain, "slot {}", r.n);
+        }
     }
+    assert!(
+        records.iter().any(|r| r.link_lost && r.sensing_power > 0.0),
+        "a -10 dB fade in a hover leaves the link lost and the slot to sensing"
+    );
     assert_eq!(summary.link.power_bound_slots, bound.len());
     assert!(summary.link.outage_relaxed_slots > 0);
     assert!(summary.link.outage_relaxed_slots <= summary.link.power_bound_slots);

@@ -183,7 +183,7 @@ fn the_hover_power_headroom_is_left_unused_in_every_hover_slot() {
     };
     assert!(hover_peak(&m.plan) > 0.7 * p_max, "{}", hover_peak(&m.plan));
     let mut reserved = s.clone();
-    reserved.planner.hover_power_headroom = 0.3;
+    reserved.planner.hover_power_headroom = Some(0.3);
     let r = planner::plan(&reserved).unwrap_or_else(|e| panic!("{e}"));
     for margin in &verify(&reserved, &r.plan).margins {
         assert!(margin.ok(), "{}: {}", margin.name, margin.worst);

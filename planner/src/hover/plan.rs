@@ -8,7 +8,7 @@ use super::refine::{
     MAX_ITERATIONS, RefineError, RefineInput, Refined, STANDOFF_BAND, initial_point, refine_capped,
     separated_start, separations_for, timed_initial_point,
 };
-use super::standoff::standoff_radius;
+use super::standoff::{link_reserve, standoff_radius};
 use models::channel::at_altitude;
 use models::signal::{distance, mrt_comm_snr, mrt_sensing_snr, rate};
 use models::thresholds::sensing_distance_for;
@@ -211,6 +211,7 @@ fn refine_input<'a>(
         clusters: visiting,
         order_options: options.order,
         standoff: prepared.standoff.clone(),
+        link_reserve: link_reserve(scenario),
         separation: prepared.separation.clone(),
         start_hover: prepared.start_hover.clone(),
         fixed_hover: options.fixed_hover || prepared.hold,
@@ -260,7 +261,15 @@ fn standoff_radii(
             }
             let targets = visited_targets(scenario, prepared, e);
             let dir = usv_direction(scenario, points, e);
-            standoff_radius(&scenario.params, &points[e], &targets, times[e], &dir)
+            let reserve = link_reserve(scenario);
+            standoff_radius(
+                &scenario.params,
+                &points[e],
+                &targets,
+                times[e],
+                &dir,
+                reserve,
+            )
         })
         .collect()
 }

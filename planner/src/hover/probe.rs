@@ -48,12 +48,16 @@ pub(crate) fn hover_stage<'a>(
 }
 
 /// The offline hovers' parameters: `p_max` less the scenario's
-/// [`models::PlannerChoices::hover_power_headroom`], which leaves the in-loop replanner room for
-/// its link margin, tracking errors and fades (the plan is verified against the full `p_max`).
+/// [`Scenario::hover_power_headroom`], which leaves the in-loop replanner room for its link
+/// margin and tracking errors, and the link's noise σ_h² raised by its fading reserve
+/// [`Scenario::hover_link_reserve_db`], so that every hover slot closes the link with its
+/// sensing while the link fades by that much (the plan is verified against the full `p_max`
+/// and the nominal noise).
 pub(crate) fn hover_params(scenario: &Scenario) -> models::Params {
     let p = &scenario.params;
     models::Params {
-        p_max: p.p_max * (1.0 - scenario.planner.hover_power_headroom),
+        p_max: p.p_max * (1.0 - scenario.hover_power_headroom()),
+        noise_hover_dbm: p.noise_hover_dbm + scenario.hover_link_reserve_db(),
         ..p.clone()
     }
 }

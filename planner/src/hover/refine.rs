@@ -102,6 +102,10 @@ pub struct RefineInput<'a> {
     /// Stand-off radius per hover point (m, see [`super::standoff`]): the USV's stage end points
     /// keep within [`STANDOFF_BAND`] of it.
     pub standoff: Vec<f64>,
+    /// Power factor (≥ 1) of the hovers' link fading reserve
+    /// ([`models::Scenario::hover_link_reserve_db`]): the hovers' link power is planned that
+    /// much above the nominal channel's, within [`super::standoff::reserve_budget`].
+    pub link_reserve: f64,
     /// Per hover point, the least horizontal distance kept from each of its targets, or `None`.
     /// Set when the USV waits under the UAV (stand-off 0): then the targets must sit at another
     /// elevation than the USV (SPEC.md section 7); see [`SEPARATION`].
@@ -194,14 +198,14 @@ impl RefineInput<'_> {
     fn hover_radio(&self, e: usize) -> f64 {
         let p = self.params;
         let d = (self.standoff[e].powi(2) + p.altitude.powi(2)).sqrt();
-        comm_power_for_distance(p, d).max(p.p_comm) + p.p_sense
+        (self.link_reserve * comm_power_for_distance(p, d)).max(p.p_comm) + p.p_sense
     }
 
     /// Allowed band `[lo, hi]` of the horizontal UAV-USV distance at hover `e`'s stage ends.
     pub fn usv_band(&self, e: usize) -> (f64, f64) {
         let p = self.params;
         let r = self.standoff[e];
-        let budget = (p.p_max - p.p_sense).max(p.p_comm);
+        let budget = super::standoff::reserve_budget(p, self.link_reserve);
         let cap = horizontal_reach(p, comm_distance(p, p.gamma_c, budget)).unwrap_or(0.0);
         let hi = (r + STANDOFF_BAND).min(cap).max(self.comm_reach());
         let lo = (r - STANDOFF_BAND).max(0.0);
@@ -901,6 +905,7 @@ mod tests {
             clusters: clusters.iter().collect(),
             order_options: OrderOptions::default(),
             standoff: vec![40.0, 60.0],
+            link_reserve: 1.0,
             separation: vec![None, None],
             start_hover: targets.to_vec(),
             fixed_hover: true,

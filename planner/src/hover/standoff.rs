@@ -23,7 +23,9 @@ use models::thresholds::{comm_power_for_distance, horizontal_reach};
 use nalgebra::Vector2;
 
 /// Estimated radiated energy (W·slots) of a hover at `q` over `targets` lasting `slots`, with the
-/// USV at horizontal distance `r` in direction `dir` (a unit vector).
+/// USV at horizontal distance `r` in direction `dir` (a unit vector) and the link planned with
+/// the power factor `reserve` (≥ 1) of its fading reserve
+/// ([`models::Scenario::hover_link_reserve_db`]).
 pub fn hover_radio_estimate(
     params: &Params,
     q: &Vector2<f64>,
@@ -31,12 +33,13 @@ pub fn hover_radio_estimate(
     slots: f64,
     r: f64,
     dir: &Vector2<f64>,
+    reserve: f64,
 ) -> f64 {
     let uav = at_altitude(params, q);
     let usv = q + dir * r;
     let au = steering(params.array, params.antennas, &uav, &on_water(&usv));
     let m2 = (params.antennas * params.antennas) as f64;
-    let comm = comm_power_for_distance(params, distance(&uav, &usv));
+    let comm = reserve * comm_power_for_distance(params, distance(&uav, &usv));
     let mut sensing = 0.0;
     for t in targets {
         let a = steering(params.array, params.antennas, &uav, &on_water(t));
@@ -48,23 +51,40 @@ pub fn hover_radio_estimate(
 }
 
 /// The stand-off radius (m) that minimizes [`hover_radio_estimate`] over `[0, r_max]`, where
-/// `r_max` is the horizontal reach of the link at `p_max − p_s` (so sensing keeps `p_s`).
+/// `r_max` is the horizontal reach of the link at `(p_max − p_s) / reserve` (so sensing keeps
+/// `p_s` while the link fades by its reserve).
 pub fn standoff_radius(
     params: &Params,
     q: &Vector2<f64>,
     targets: &[Vector2<f64>],
     slots: f64,
     dir: &Vector2<f64>,
+    reserve: f64,
 ) -> f64 {
-    let budget = (params.p_max - params.p_sense).max(params.p_comm);
+    let budget = reserve_budget(params, reserve);
     let d_max = models::thresholds::comm_distance(params, params.gamma_c, budget);
     let r_max = horizontal_reach(params, d_max).unwrap_or(0.0);
     let steps = 100;
     (0..=steps)
         .map(|i| r_max * i as f64 / steps as f64)
-        .map(|r| (r, hover_radio_estimate(params, q, targets, slots, r, dir)))
+        .map(|r| {
+            let e = hover_radio_estimate(params, q, targets, slots, r, dir, reserve);
+            (r, e)
+        })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(0.0, |(r, _)| r)
+}
+
+/// The power factor `10^(R/10)` of a scenario's hover link reserve `R`
+/// ([`models::Scenario::hover_link_reserve_db`]).
+pub fn link_reserve(scenario: &models::Scenario) -> f64 {
+    10f64.powf(scenario.hover_link_reserve_db() / 10.0)
+}
+
+/// The power (W) a hover's link may plan for at the nominal gain: what sensing's `p_s` leaves
+/// of `p_max`, divided by the fading reserve's power factor, and at least `p_c`.
+pub fn reserve_budget(params: &Params, reserve: f64) -> f64 {
+    ((params.p_max - params.p_sense) / reserve).max(params.p_comm)
 }
 
 #[cfg(test)]
@@ -80,13 +100,13 @@ mod tests {
         let q = Vector2::new(0.0, 0.0);
         let dir = Vector2::new(1.0, 0.0);
         let near = [Vector2::new(5.0, 0.0), Vector2::new(-10.0, 8.0)];
-        let r_near = standoff_radius(&p, &q, &near, 6.0, &dir);
+        let r_near = standoff_radius(&p, &q, &near, 6.0, &dir, 1.0);
         assert!(r_near > 40.0, "targets under the UAV: stand-off {r_near}");
         let far = [Vector2::new(0.0, 70.0), Vector2::new(-65.0, 0.0)];
-        let r_far = standoff_radius(&p, &q, &far, 6.0, &dir);
+        let r_far = standoff_radius(&p, &q, &far, 6.0, &dir, 1.0);
         assert!(r_far < 30.0, "targets far out: stand-off {r_far}");
         // The estimate at the chosen radius beats parking under the UAV.
-        let at = |r| hover_radio_estimate(&p, &q, &near, 6.0, r, &dir);
+        let at = |r| hover_radio_estimate(&p, &q, &near, 6.0, r, &dir, 1.0);
         assert!(at(r_near) < at(0.0) / 10.0);
     }
 }
