@@ -394,6 +394,30 @@ mod tests {
     }
 
     #[test]
+    fn the_fade_depth_is_the_quantile_in_db_and_rayleigh_in_the_limit() {
+        let f = k15();
+        for q in [0.02, 0.05, 0.2] {
+            let depth = f.fade_depth_db(q);
+            let cdf = f.prior().gain_cdf(10f64.powf(-depth / 10.0));
+            assert!((cdf / q - 1.0).abs() < 1e-7, "{q}: {cdf}");
+        }
+        // K = 15 dB: the 2% fade is 2.6 dB deep (a sampled estimate gave 2.63 dB).
+        let d = f.fade_depth_db(LINK_RESERVE_QUANTILE);
+        assert!((d - 2.63).abs() < 0.03, "{d}");
+        // Without a line of sight, |ι|² is exponential with mean 1: the q-quantile is
+        // −ln(1 − q).
+        let rayleigh = RicianFading {
+            k_db: -100.0,
+            correlation: 0.0,
+        };
+        for q in [0.01f64, 0.1, 0.5] {
+            let want = -10.0 * (-(1.0 - q).ln()).log10();
+            let got = rayleigh.fade_depth_db(q);
+            assert!((got - want).abs() < 1e-4, "{q}: {got} vs {want}");
+        }
+    }
+
+    #[test]
     fn bad_link_keys_are_named() {
         let ok = validate_link("truth", 15.0, Some(0.9), None, -30.0, 1e-4);
         assert!(ok.is_ok());

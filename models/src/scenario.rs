@@ -79,7 +79,6 @@ pub const MAX_HOVER_POWER_HEADROOM: f64 = 0.6;
 /// (the hovers of `paper-default` already cost 40% more at 3 dB).
 pub const MAX_HOVER_LINK_RESERVE_DB: f64 = 6.0;
 
-
 impl PlannerChoices {
     /// Checks the ranges of the `[planner]` table.
     pub fn validate(&self) -> Result<(), ScenarioError> {

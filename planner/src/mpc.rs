@@ -3,7 +3,8 @@
 //! measured state to the stage's fixed end, warm-started from the previous solution: P4 while
 //! flying (over at most [`MPC_HORIZON`] slots, to the offline plan's positions there); P7 (one
 //! trust-region step over the rest of the hover, priced by P6's duals) and P6
-//! (the current slot) while hovering. Hover points, order and stage timing stay as planned.
+//! (the current slot) while hovering. Hover points, order and stage timing stay as planned,
+//! except that a hover may be lengthened by whole slots (rule step 3 below).
 //!
 //! Sensing adapts to what was achieved: a target's per-slot SINR targets are its planned shares
 //! rescaled so that the remaining slots deliver the remaining cumulative requirement. The beams
@@ -18,38 +19,64 @@
 //! beam and power are designed for the ε-quantile `x_ε` of the link's gain under that belief
 //! (ε = the scenario's `truth.outage_probability`), which bounds the probability of the rate
 //! falling below Γ_c in the slot by ε exactly ([`models::fading`]): P6 and the flying MRT
-//! power see the link's noise divided by `x_ε`. When `p_max` cannot cover that link together
-//! with the slot's sensing, the rule is, in order (each step tried only if the previous does not
-//! fit the budget; [`LinkDesign`] reports what was traded):
+//! power see the link's noise divided by `x_ε`.
+//!
+//! **Hover slots under fading** first *sense ahead* when the channel is good (step 0, only when
+//! the scenario's `[truth]` has fading): a target with later slots in the hover takes up to its
+//! whole remaining requirement now ([`SENSE_AHEAD`]: all of it, then 3/4, 1/2, 1/4 of the way),
+//! within `p_max` with the link at ε and the position margin; its later slots then have that
+//! much less to do, which leaves their power to the link if it fades. (On `paper-default` the
+//! whole remaining requirement seldom fits one slot; half of it usually does.)
+//!
+//! When `p_max` cannot cover the link at ε together with the slot's sensing, the rule is, in
+//! order (each step tried only if the previous does not fit the budget; [`LinkDesign`] reports
+//! what was traded):
 //!
 //! 1. the position margin shrinks (0.5 dB to 0.05 dB, as without fading);
-//! 2. the sensing shares of targets that have later slots in the hover are scaled down (to 0.8,
-//!    0.6, 0.3, 0): the rescaling of the next slots makes them up, so nothing is lost yet;
-//! 3. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
+//! 2. if not even the link alone closes at `p_max` at the belief's median gain, the link is
+//!    lost in this slot whatever is done: the slot senses all it can instead (every target up
+//!    to its whole remaining requirement, the largest fraction that fits, to 1/64), reports
+//!    the outage ([`LinkDesign::link_lost`]) and, if a target in its last slot is still short,
+//!    lengthens the hover as in step 3; otherwise the sensing shares of targets that have
+//!    later slots in the hover are scaled down, as little as fits (to 1/64, by bisection): the
+//!    rescaling of the next slots makes them up, so nothing is lost yet;
+//! 3. in a hover's last slot, the hover is lengthened by a slot (at most
+//!    [`MAX_HOVER_EXTENSION`] per hover): every share, the
+//!    last ones too, is scaled down as little as fits beside the link at ε, and the simulator
+//!    flies the same plan slot again
+//!    ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
+//!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing;
+//! 4. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
 //!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
 //!    target short for good, an inspection to repeat, while an outage loses one slot's data;
 //!    if even 0.99 does not fit, the link takes the power those shares leave (its outage
 //!    probability is then what that power gives, often near 1);
-//! 4. only if the last shares alone exceed `p_max`: every share is scaled down (0.8, 0.5, 0);
-//! 5. the link alone takes `p_max`, at whatever outage probability that gives;
-//! 6. as before, the least budget excess (reported as a power violation).
+//! 5. only if the last shares alone exceed what `p_max` leaves the link even at 0.99: the slot
+//!    is given to sensing as in step 2's lost link, and the hover lengthened for the rest if it
+//!    may be (the link is lost in this slot but for a chance under 1%, a target short is for
+//!    good); only if not even that fits, every share is scaled down (0.8, 0.5, 0);
+//! 6. the link alone takes `p_max`, at whatever outage probability that gives;
+//! 7. as before, the least budget excess (reported as a power violation).
 //!
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
 //!
-//! The offline plan keeps `[planner] hover_power_headroom` of `p_max` free in its hovers (0.1
-//! by default; reported by the simulator). That default is room for the position margin, not a
-//! fading reserve; a larger headroom is one, and the only one that plans at a moderate cost:
-//! measured on `paper-default`, a headroom of 0.2, 0.25, 0.3 and 0.35 plans 39.15, 38.95, 41.04
-//! and 56.80 kJ (37.93 kJ at 0.1; 0.45 does not plan), while planning the link with its noise
-//! raised by 2, 3 and 4 dB costs 48.9, 61.7 and 123.5 kJ (38.97 kJ without, before the hover
-//! search; the hovers' USV stands off near the link's reach so as not to be in the sensing
-//! beams, and a reserve lengthens the hovers), the Rician law's 10⁻⁴-quantile (5.5 dB at
-//! K = 15 dB) does not plan at all (P6 over `p_max` by 98 W), raising it by 2 dB in the hovers
-//! alone does not plan either (P3's stand-offs sit at the unraised link's reach), and the
-//! reserve in the flying stages alone leaves P4 infeasible at P3's hover end points, which sit
-//! near the link's reach. What the headroom buys in the closed loop is in the README's Monte
-//! Carlo section.
+//! **The offline plan's reserve.** The hovers' P5/P6 plan the link with its noise raised by the
+//! scenario's [`models::Scenario::hover_link_reserve_db`] (with fading in `[truth]`, the
+//! Rician law's fade depth at [`models::fading::LINK_RESERVE_QUANTILE`], 2.6 dB at
+//! K = 15 dB), and P3's stand-offs keep the USV within the link's reach at that noise
+//! ([`crate::hover::standoff::reserve_budget`]): every planned hover slot closes the link with
+//! all of its sensing down to that fade. Without a reserve they keep
+//! [`models::Scenario::hover_power_headroom`] of `p_max` free instead (0.1 by default), room
+//! for the position margin. Both are reported by the simulator. Measured on `paper-default`
+//! (a `sim run` plans without fading: 37.93 kJ): a reserve of 1, 2 and 3 dB plans 39.07,
+//! 40.48 and 52.97 kJ (headroom 0.1); the mean over the 200 layouts of the Monte Carlo
+//! study rises from 38.12 to 44.2 kJ at the default 2.6 dB (headroom 0), as the hovers grow
+//! longer: the USV stands off near the link's reach so as not to be in the sensing beams, so a
+//! reserve takes its power from the sensing. A headroom of 0.2, 0.25, 0.3 and 0.35 instead
+//! plans 39.15, 38.95, 41.04 and 56.80 kJ and buys less in the loop; the Rician law's
+//! 10⁻⁴-quantile (5.5 dB) does not plan at all. What each buys in the closed loop is in the
+//! README's Monte Carlo section.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
@@ -339,7 +366,11 @@ impl<'a> Mpc<'a> {
         self.inserted
     }
 
-    /// Whether the hover of slot `n` may be lengthened by one more slot.
+    /// Whether the hover of slot `n` may be lengthened by one more slot (at most
+    /// [`MAX_HOVER_EXTENSION`], in its last slot). Also under channel state `none`, where the
+    /// next slot looks the same as this one: measured on the 200 Monte Carlo runs, forbidding
+    /// it there left 14.9 targets short per run (the hovers' sensing piles up in their last
+    /// slot), allowing it 0.10, for 14.9 inserted slots per run and +12.8% energy overrun.
     fn may_extend(&self, n: usize) -> bool {
         let span = self.span_of(n);
         let done = match self.lengthened {
@@ -742,11 +773,12 @@ impl<'a> Mpc<'a> {
                 }
                 Some(best)
             };
-        // The link is lost in this slot: not even alone at `p_max` does it close at the
-        // belief's median gain. Then the slot senses all it can (ahead too): the later slots
-        // have that much less to do.
+        // The slot given up by the link: it senses all it can instead (every target up to
+        // its whole remaining requirement; the link's constraint at a gain 10⁶ times the
+        // nominal one costs nothing), and where a target in its last slot is left short, the
+        // hover is lengthened if it may be.
         let median = link.gain_quantile(0.5);
-        if solve_slot(&self.designed(m_low, median), q3, b1, &[], Budget::Hard).is_err() {
+        let sense_instead = || -> Option<(crate::stage::beams::SlotBeams, LinkDesign)> {
             let ahead = |f: f64| -> Vec<ScheduledTarget> {
                 sched
                     .iter()
@@ -758,13 +790,28 @@ impl<'a> Mpc<'a> {
                     .filter(|t| t.sinr > 0.0)
                     .collect()
             };
-            // The link's constraint at a gain 10⁶ times the nominal one costs nothing.
-            if let Some((most, beams)) = largest(&ahead, &self.designed(m_low, 1e6)) {
-                let (beams, mut d) = traded(beams, &most, median, None);
-                d.outage = 1.0;
-                d.link_lost = true;
-                return Ok((beams, d));
-            }
+            let free = self.designed(m_low, 1e6);
+            let whole = ahead(1.0);
+            let (most, beams, short) = match solve_slot(&free, q3, b1, &whole, Budget::Hard) {
+                Ok(b) => (whole, b, false),
+                Err(_) => {
+                    let (most, b) = largest(&ahead, &free)?;
+                    (most, b, true)
+                }
+            };
+            let (beams, mut d) = traded(beams, &most, median, None);
+            d.outage = 1.0;
+            d.link_lost = true;
+            d.extends_hover = short && last.iter().any(|&l| l) && self.may_extend(n);
+            Some((beams, d))
+        };
+        // The link is lost in this slot: not even alone at `p_max` does it close at the
+        // belief's median gain. Then the slot senses instead: the later slots have that much
+        // less to do.
+        if solve_slot(&self.designed(m_low, median), q3, b1, &[], Budget::Hard).is_err()
+            && let Some(found) = sense_instead()
+        {
+            return Ok(found);
         }
         // Step 2: defer the shares that later slots make up, as little as fits.
         let defer = |f: f64| scaled(&|is_last| if is_last { 1.0 } else { f });
@@ -811,7 +858,16 @@ impl<'a> Mpc<'a> {
             }
             return Ok(traded(best, &last_only, hi, None));
         }
-        // Step 5: scale every share, the last ones too, the link at the most relaxed bound.
+        // Step 5: the last shares alone exceed what `p_max` leaves the link even at 0.99: the
+        // slot is given to sensing (a target short is for good, while the link is lost in
+        // this slot but for a chance under 1%), and the hover lengthened for the rest if it
+        // may be; only if not even that fits, every share is scaled, the last ones too, the
+        // link at the most relaxed bound.
+        if last.iter().any(|&l| l)
+            && let Some(found) = sense_instead()
+        {
+            return Ok(found);
+        }
         let pe = self.designed(m_low, relaxed);
         for scale in [0.8, 0.5] {
             let less = scaled(&|_| scale);

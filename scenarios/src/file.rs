@@ -27,7 +27,10 @@
 //!                               # outage_probability (the same keys in [monte_carlo])
 //! [planner]                     # optional: choices beyond the paper's method
 //! probed_hover_lengths = true   # P3 plans the hover lengths P6 needs for clusters too (models::PlannerChoices)
-//! hover_power_headroom = 0.3    # fraction of p_max the offline hovers leave to the loop (0.1; 0 to 0.6)
+//! hover_power_headroom = 0.3    # fraction of p_max the offline hovers leave to the loop
+//!                               # (0 to 0.6; 0.1, or 0 with a link reserve, when absent)
+//! hover_link_reserve_db = 2.0   # fade (dB) the hovers' link is planned to survive with all its
+//!                               # sensing (0 to 6; the Rician 2% fade with fading, else 0)
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables

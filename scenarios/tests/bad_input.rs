@@ -264,6 +264,43 @@ fn the_hover_power_headroom_is_a_fraction_of_p_max_in_range() {
     }
 }
 
+#[test]
+fn the_hover_link_reserve_follows_the_fading_unless_given_and_is_in_range() {
+    let scenario = |text: &str| load(text).unwrap().scenario;
+    // No fading: no reserve, the default headroom.
+    let plain = scenario(GOOD);
+    assert_eq!(plain.hover_link_reserve_db(), 0.0);
+    assert_eq!(
+        plain.hover_power_headroom(),
+        models::DEFAULT_HOVER_POWER_HEADROOM
+    );
+    // Fading in [truth]: the Rician law's fade depth at the reserve quantile, and no headroom.
+    let faded = scenario(&format!(
+        "{GOOD}\n[truth]\nfading = true\nrician_k_db = 10.0\n"
+    ));
+    let law = models::RicianFading {
+        k_db: 10.0,
+        correlation: 0.0,
+    };
+    let want = law.fade_depth_db(models::fading::LINK_RESERVE_QUANTILE);
+    assert!((faded.hover_link_reserve_db() - want).abs() < 1e-12);
+    assert!(want > 2.6, "K = 10 dB fades deeper than K = 15 dB: {want}");
+    assert_eq!(faded.hover_power_headroom(), 0.0);
+    // Given: the key wins over the fading, and the headroom given wins too.
+    let given = scenario(&format!(
+        "{GOOD}\n[truth]\nfading = true\n[planner]\nhover_link_reserve_db = 1.5\n\
+         hover_power_headroom = 0.05\n"
+    ));
+    assert_eq!(given.hover_link_reserve_db(), 1.5);
+    assert_eq!(given.hover_power_headroom(), 0.05);
+    for bad in ["-0.5", "6.5", "nan", "inf"] {
+        rejects(
+            &format!("{GOOD}\n[planner]\nhover_link_reserve_db = {bad}\n"),
+            &["planner.hover_link_reserve_db", "[0, 6]"],
+        );
+    }
+}
+
 // The model's range (`scenarios::bounds`): one test per bad scale input, each refused at load
 // with the field named, and what plans today stays accepted.
 

@@ -128,3 +128,54 @@ fn less_channel_knowledge_means_a_larger_margin() {
     );
     assert!(margins[2] > 0.0 && margins[2] < 1.5, "{margins:?}");
 }
+
+#[test]
+fn a_hover_whose_last_slot_cannot_close_is_lengthened_and_the_slots_are_accounted() {
+    // Every slot faded by 3.5 dB, deeper than the plan's reserve (2.6 dB at K = 15 dB): the
+    // link alone still closes in the hovers, but not with the last slot's sensing, so the loop
+    // lengthens hovers rather than relax the link.
+    let s = wave3_with_fading(ChannelState::Estimated, -200.0);
+    let m = planner::plan(&s).unwrap();
+    let faded = |_: usize| Complex64::new(10f64.powf(-3.5 / 20.0), 0.0);
+    let (records, summary) = simulate(&s, &m.plan, &RunOptions::default(), Some(&faded));
+    let inserted: Vec<&SlotRecord> = records.iter().filter(|r| r.inserted).collect();
+    assert!(!inserted.is_empty(), "no hover was lengthened");
+    assert_eq!(summary.link.inserted_slots, inserted.len());
+    assert_eq!(records.len(), m.plan.slots.len() + inserted.len());
+    assert_eq!(summary.slots, records.len());
+    let mut per_slot = std::collections::BTreeMap::new();
+    for (i, r) in records.iter().enumerate() {
+        assert_eq!(r.n, i + 1, "the mission's slots count on");
+        if !r.inserted {
+            continue;
+        }
+        // An inserted slot flies the previous slot's plan slot again, a hover's last slot, and
+        // was not planned.
+        let prev = &records[i - 1];
+        assert_eq!(r.plan_slot, prev.plan_slot);
+        assert_eq!(r.mode, planner::plan::Mode::Hovering);
+        assert_eq!(r.planned.total(), 0.0);
+        let slot = &m.plan.slots[r.plan_slot - 1];
+        assert!(
+            m.plan
+                .slots
+                .get(r.plan_slot)
+                .is_none_or(|next| next.mode != slot.mode || next.stage != slot.stage),
+            "slot {} is not its hover's last",
+            r.plan_slot
+        );
+        *per_slot.entry(r.plan_slot).or_insert(0) += 1;
+    }
+    assert!(
+        per_slot
+            .values()
+            .all(|&k| k <= planner::mpc::MAX_HOVER_EXTENSION),
+        "{per_slot:?}"
+    );
+    // The lengthened hovers sense what they deferred: every target is met, and within p_max.
+    assert_eq!(summary.targets_short, 0, "{:?}", summary.targets);
+    assert_eq!(summary.power_violations, 0);
+    // The slots flown beyond the plan cost energy the plan did not have.
+    let extra: f64 = inserted.iter().map(|r| r.realized.total()).sum();
+    assert!(extra > 0.0);
+}

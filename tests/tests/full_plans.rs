@@ -191,3 +191,41 @@ fn the_hover_power_headroom_is_left_unused_in_every_hover_slot() {
     let peak = hover_peak(&r.plan);
     assert!(peak <= 0.7 * p_max * (1.0 + 1e-6), "{peak} W > 0.7 p_max");
 }
+
+/// The worst rate margin (bit/s/Hz) over a plan's hover slots with the link faded by `fade_db`
+/// (the gain `|ι|² = 10^(−fade_db/10)`).
+fn worst_hover_rate_at_fade(s: &models::Scenario, plan: &Plan, fade_db: f64) -> f64 {
+    use models::channel::comm_channel;
+    use models::signal::{hovering_comm_sinr, rate};
+    let p = &s.params;
+    let iota = num_complex::Complex64::new(10f64.powf(-fade_db / 20.0), 0.0);
+    plan.slots
+        .iter()
+        .filter(|x| x.mode == Mode::Hovering)
+        .map(|x| {
+            let h = comm_channel(p, &x.uav, &x.usv, iota);
+            let beams: Vec<&models::CVector> = x.v.values().map(|b| &b.0).collect();
+            rate(hovering_comm_sinr(p, &h, &x.w.0, &beams)) - p.gamma_c
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn the_hover_link_reserve_closes_every_hover_slot_at_its_fade() {
+    // The default plan's hovers run the link at the edge of Γ_c, so a 2 dB fade opens it
+    // somewhere: the bound below would fail if `[planner] hover_link_reserve_db` were not what
+    // the hovers and the stand-offs plan with.
+    let (s, m) = get("paper-default");
+    assert_eq!(s.hover_link_reserve_db(), 0.0);
+    assert!(worst_hover_rate_at_fade(s, &m.plan, 2.0) < -0.1);
+    let mut reserved = s.clone();
+    reserved.planner.hover_link_reserve_db = Some(2.0);
+    // With a reserve and no headroom given, the hovers may use the whole p_max.
+    assert_eq!(reserved.hover_power_headroom(), 0.0);
+    let r = planner::plan(&reserved).unwrap_or_else(|e| panic!("{e}"));
+    for margin in &verify(&reserved, &r.plan).margins {
+        assert!(margin.ok(), "{}: {}", margin.name, margin.worst);
+    }
+    let worst = worst_hover_rate_at_fade(&reserved, &r.plan, 2.0);
+    assert!(worst >= -1e-4, "a 2 dB fade leaves {worst} bit/s/Hz");
+}
