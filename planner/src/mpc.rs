@@ -361,11 +361,6 @@ impl<'a> Mpc<'a> {
         b
     }
 
-    /// Slots the hovers were lengthened by so far.
-    pub fn inserted_slots(&self) -> usize {
-        self.inserted
-    }
-
     /// Whether the hover of slot `n` may be lengthened by one more slot (at most
     /// [`MAX_HOVER_EXTENSION`], in its last slot). Also under channel state `none`, where the
     /// next slot looks the same as this one: measured on the 200 Monte Carlo runs, forbidding

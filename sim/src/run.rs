@@ -56,7 +56,7 @@ impl Default for RunOptions {
 /// The replanner keeps the USV's set-points this many standard deviations of the position
 /// measurements' noise beyond the obstacles' safety circles (`MpcOptions::obstacle_margin`):
 /// measured on 60 Monte Carlo runs of `paper-default` (noise 0.3 m), a margin of 1 m left one
-/// slot inside a circle, none 22 and 0.5 m 23 (a measured position inside the margin is pushed
+/// slot inside a circle, 0.5 m 18 and none 20 (a measured position inside the margin is pushed
 /// out, so the margin has to exceed the noise to help).
 pub const OBSTACLE_NOISE_SIGMAS: f64 = 10.0 / 3.0;
 
