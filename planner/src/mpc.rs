@@ -41,9 +41,11 @@
 //!    later slots in the hover are scaled down, as little as fits (to 1/64, by bisection): the
 //!    rescaling of the next slots makes them up, so nothing is lost yet;
 //! 3. in a hover's last slot, the hover is lengthened by a slot (at most
-//!    [`MAX_HOVER_EXTENSION`] per hover): every share, the
-//!    last ones too, is scaled down as little as fits beside the link at ε, and the simulator
-//!    flies the same plan slot again
+//!    [`MAX_HOVER_EXTENSION`] per hover, [`MAX_HOVER_EXTENSION_BLIND`] under channel state
+//!    `none`): every share, the
+//!    last ones too, is scaled down as little as fits beside the link at ε (if not even the
+//!    link alone fits at ε and the loop learns the channel, beside the link at the least of
+//!    [`RELAXED_OUTAGES`] at which it fits alone), and the simulator flies the same plan slot again
 //!    ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
 //!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing;
 //! 4. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
@@ -60,6 +62,23 @@
 //!
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
+//!
+//! **Closing in.** When a slot's link could not be designed at ε (lost, or its outage bound
+//! relaxed by the rule) and the loop learns the channel (not under `none`, where every slot is
+//! designed for the Rician law's ε-quantile), the UAV's set-point moves toward the USV's, as far as the link alone at
+//! ε would need at most half of `p_max` there and at most what the UAV flies in a slot at
+//! `v_uav_max`, and the slot is designed again from there ([`LinkDesign::closed_in`]; off with
+//! [`MpcOptions::close_in`]). The path loss goes with the fourth power of the distance, so on
+//! `paper-default` 20 m from a 59 m stand-off buy about 1.4 dB, and the UAV flies cheaper than
+//! it hovers; a hovering UAV heads back to its hover point in the next slot. The new design is
+//! taken when it lowers the outage probability and keeps the slot's sensing but for
+//! [`CLOSE_IN_SENSING_COST`] of it, or keeps the outage probability and senses more. All of a
+//! lost slot's sensing may go (it was sensing ahead of its later slots) while the hover has
+//! been lengthened by less than half of what it may be; in a hover's last chance (its
+//! last slot, lengthened all it may be) closing in keeps all of its sensing. Measured
+//! on the 200 Monte Carlo runs of `paper-default` (seed 1, hovers lengthened by at most 14): 21
+//! runs with an outage without closing in (mean overrun +2.84%), 8 with it (+2.90%); with
+//! seed 2, 11.
 //!
 //! **The offline plan's reserve.** The hovers' P5/P6 plan the link with its noise raised by the
 //! scenario's [`models::Scenario::hover_link_reserve_db`] (with fading in `[truth]`, the
@@ -103,9 +122,26 @@ pub const MPC_ITERATIONS: usize = 4;
 pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
 
 /// The most slots the replanner lengthens one hover by (rule step 3 of the module
-/// documentation), each one hover slot of energy more than planned (about 0.19 kJ on
-/// `paper-default`).
-pub const MAX_HOVER_EXTENSION: usize = 3;
+/// documentation) when it learns the channel (`delayed`, `estimated`), each one hover slot of energy more than planned (about 0.19 kJ on
+/// `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): at most
+/// 3 and 6 slots (without closing in) left 33 and 23 runs with an outage or a target short,
+/// for a mean energy overrun of +2.65% and +2.76%; with closing in (before its sensing
+/// allowance) at most 8, 10 and 14 left 12, 11 and 10, for +2.83%, +2.87% and +2.88%: a long
+/// fade outlasts a few slots, and few hovers need many.
+pub const MAX_HOVER_EXTENSION: usize = 14;
+
+/// The most slots the replanner lengthens one hover by under channel state `none`, where the
+/// next slot's channel looks the same as this one's, so a slot more buys sensing time but no
+/// better link: measured on the 200 Monte Carlo runs of `paper-default` (seed 1), at most 14
+/// slots there lengthened the hovers by 134.6 slots per run, for +67.5% energy overrun.
+pub const MAX_HOVER_EXTENSION_BLIND: usize = 3;
+
+/// The most of a slot's scheduled sensing (as a fraction, [`LinkDesign::sensing_kept`]) that
+/// closing in on the USV may give up for a lower outage probability (the module
+/// documentation's *Closing in*).
+/// Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): 0 left 10 runs with an
+/// outage, 0.1 and 0.3 left 8, none with a target short.
+pub const CLOSE_IN_SENSING_COST: f64 = 0.1;
 
 /// Default look-ahead (slots) of an in-loop P4 re-solve: long enough to recover a tracking
 /// error of a few metres within the UAV's and USV's speed limits, short enough that a replan
@@ -133,6 +169,9 @@ pub struct MpcOptions {
     /// the USV's tracking error does not carry it into the circle (0 by default; the simulator
     /// sets it from its position measurements' noise, `sim::run::OBSTACLE_NOISE_SIGMAS`).
     pub obstacle_margin: f64,
+    /// Whether the UAV closes in on the USV when the link cannot be designed at ε (the module
+    /// documentation's last rule); on by default, off to measure what it buys.
+    pub close_in: bool,
 }
 
 impl Default for MpcOptions {
@@ -145,6 +184,7 @@ impl Default for MpcOptions {
             arrival_speed: 4.0,
             horizon: MPC_HORIZON,
             obstacle_margin: 0.0,
+            close_in: true,
         }
     }
 }
@@ -205,6 +245,9 @@ pub struct LinkDesign {
     /// gain): the slot's power went to sensing instead (rule step 2 of the module
     /// documentation).
     pub link_lost: bool,
+    /// How far (m) the UAV's set-point closed in on the USV's for this slot's link
+    /// (the module documentation's *Closing in*); 0 when it did not.
+    pub closed_in: f64,
 }
 
 impl LinkDesign {
@@ -218,6 +261,7 @@ impl LinkDesign {
             power_bound: false,
             extends_hover: false,
             link_lost: false,
+            closed_in: 0.0,
         }
     }
 
@@ -362,17 +406,39 @@ impl<'a> Mpc<'a> {
     }
 
     /// Whether the hover of slot `n` may be lengthened by one more slot (at most
-    /// [`MAX_HOVER_EXTENSION`], in its last slot). Also under channel state `none`, where the
-    /// next slot looks the same as this one: measured on the 200 Monte Carlo runs, forbidding
-    /// it there left 14.9 targets short per run (the hovers' sensing piles up in their last
-    /// slot), allowing it 0.10, for 14.9 inserted slots per run and +12.8% energy overrun.
+    /// [`Mpc::max_extension`], in its last slot). Also under channel state `none`, where the
+    /// next slot looks the same as this one: measured on the 200 Monte Carlo runs (at most 3
+    /// slots), forbidding it there left 14.9 targets short per run (the hovers' sensing piles
+    /// up in their last slot), allowing it 0.10, for 14.9 inserted slots per run and +12.8%
+    /// energy overrun.
     fn may_extend(&self, n: usize) -> bool {
-        let span = self.span_of(n);
-        let done = match self.lengthened {
-            (f, k) if f == span.first => k,
+        n == self.span_of(n).last && self.lengthened_by(n) < self.max_extension()
+    }
+
+    /// The most slots a hover may be lengthened by: [`MAX_HOVER_EXTENSION`] when the loop
+    /// learns the channel, [`MAX_HOVER_EXTENSION_BLIND`] under channel state `none`.
+    fn max_extension(&self) -> usize {
+        if self.learns_channel() {
+            MAX_HOVER_EXTENSION
+        } else {
+            MAX_HOVER_EXTENSION_BLIND
+        }
+    }
+
+    /// Whether the loop learns each slot's channel (channel state `delayed` or `estimated`).
+    /// Under `none` a link that cannot be designed at ε is no sign of a fade (the Rician law's
+    /// ε-quantile is what every slot is designed for), so the loop neither closes in nor
+    /// relaxes the link of a lengthened hover for it.
+    fn learns_channel(&self) -> bool {
+        self.scenario.truth.channel_state != models::ChannelState::None
+    }
+
+    /// How many slots the hover of slot `n` was lengthened by so far.
+    fn lengthened_by(&self, n: usize) -> usize {
+        match self.lengthened {
+            (f, k) if f == self.span_of(n).first => k,
             _ => 0,
-        };
-        n == span.last && done < MAX_HOVER_EXTENSION
+        }
     }
 
     fn span_of(&self, n: usize) -> Span {
@@ -477,7 +543,8 @@ impl<'a> Mpc<'a> {
         let ms = t0.elapsed().as_secs_f64() * 1e3;
         match result {
             Ok(mut c) => {
-                c.solve_ms = ms;
+                self.close_in(n, span, &mut c, uav, sensed, link);
+                c.solve_ms = t0.elapsed().as_secs_f64() * 1e3;
                 c
             }
             Err(reason) => {
@@ -488,6 +555,100 @@ impl<'a> Mpc<'a> {
                 c.solve_ms = ms;
                 c
             }
+        }
+    }
+
+    /// Closing in (the module documentation's *Closing in*): when the command's link could not
+    /// be designed at ε, the UAV's set-point moves toward the USV's and the slot is designed
+    /// again there; the new design replaces the command's when the rule says it is better.
+    fn close_in(
+        &self,
+        n: usize,
+        span: Span,
+        c: &mut Command,
+        uav: Vector2<f64>,
+        sensed: &[f64],
+        link: &LinkBelief,
+    ) {
+        let eps = self.outage();
+        if !self.options.close_in
+            || !self.learns_channel()
+            || !(c.link.link_lost || c.link.outage > eps * (1.0 + 1e-9))
+        {
+            return;
+        }
+        let p = &self.scenario.params;
+        let offset = c.usv_target - c.uav_target;
+        let r = offset.norm();
+        let x = link.gain_quantile(eps);
+        let margin = 10f64.powf(0.05f64.min(self.options.link_margin_db) / 10.0);
+        let d_need = models::thresholds::comm_distance(p, p.gamma_c, 0.5 * p.p_max * x / margin);
+        let r_need = models::thresholds::horizontal_reach(p, d_need).unwrap_or(0.0);
+        let reach = p.v_uav_max * p.slot;
+        let mut delta = (r - r_need).min(reach);
+        if delta <= 1e-3 || r <= 1e-9 {
+            return;
+        }
+        let mut q1 = c.uav_target + offset / r * delta;
+        if (q1 - uav).norm() > reach {
+            // The farthest point toward the USV that the UAV reaches in the slot (by
+            // bisection).
+            let (mut lo, mut hi) = (0.0, delta);
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if (c.uav_target + offset / r * mid - uav).norm() <= reach {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            delta = lo;
+            q1 = c.uav_target + offset / r * delta;
+            if delta <= 1e-3 {
+                return;
+            }
+        }
+        let q3 = at_altitude(p, &q1);
+        let designed = match span.mode {
+            Mode::Flying => {
+                let (w, d) = self.flying_beam(&q3, &c.usv_target, link);
+                Some(((w, BTreeMap::new()), d))
+            }
+            Mode::Hovering => {
+                let shares = self.schedule_at(n, n, span, sensed);
+                self.hover_beams(n, &q3, &c.usv_target, &shares, link)
+                    .ok()
+                    .map(|(b, d)| ((b.w, b.v.into_iter().collect()), d))
+            }
+        };
+        // Sensing given up here is made up by later slots of the hover, or by lengthening it;
+        // in its last chance a slot keeps all of it. A lost slot's sensing (it was sensing
+        // ahead) may all go while the hover has been lengthened by less than half of
+        // what it may be: under a fade that lasts, the rest of the lengthening is for
+        // sensing (under a 5 dB fade on every slot of `wave3`, closing in without that bound
+        // left 13 targets short; with it none, for 54 outage slots against 121).
+        let old = c.link;
+        let deferrable = n < span.last || self.may_extend(n);
+        let sacrifice = deferrable && self.lengthened_by(n) < self.max_extension() / 2;
+        let slack = if deferrable {
+            CLOSE_IN_SENSING_COST
+        } else {
+            0.0
+        };
+        let better = |d: &LinkDesign| {
+            (d.outage < old.outage * (1.0 - 1e-9)
+                && ((old.link_lost && sacrifice)
+                    || d.sensing_kept >= old.sensing_kept * (1.0 - 1e-6) - slack))
+                || (d.outage <= old.outage * (1.0 + 1e-9)
+                    && d.sensing_kept > old.sensing_kept * (1.0 + 1e-6) + 1e-9)
+        };
+        if let Some(((w, v), mut d)) = designed.filter(|(_, d)| better(d)) {
+            d.closed_in = delta;
+            c.w = w;
+            c.v = v;
+            c.link = d;
+            c.uav_target = q1;
+            c.uav_velocity = (q1 - uav) / p.slot;
         }
     }
 
@@ -816,12 +977,27 @@ impl<'a> Mpc<'a> {
         // Step 3: in the hover's last slot, lengthen it by a slot rather than relax the link:
         // the last shares are deferred too, as little as fits, and the repeated slot makes
         // them up.
+        // When not even the link alone closes at ε, the link is designed for the least relaxed
+        // outage bound at which it closes alone, and what sensing fits beside it stays: the
+        // repeated slot makes the rest up, so the link need not give way to the last shares.
         if last.iter().any(|&l| l) && self.may_extend(n) {
             let all = |f: f64| scaled(&|_| f);
-            if let Some((less, b)) = largest(&all, &pmm) {
-                let (b, mut d) = traded(b, &less, x, Some(eps));
-                d.extends_hover = true;
-                return Ok((b, d));
+            let relaxed: &[f64] = if self.learns_channel() {
+                &RELAXED_OUTAGES
+            } else {
+                &[]
+            };
+            let bounds = std::iter::once(eps).chain(relaxed.iter().copied().filter(|&e| e > eps));
+            for e in bounds {
+                let xe = link.gain_quantile(e);
+                if xe < x {
+                    continue;
+                }
+                if let Some((less, b)) = largest(&all, &self.designed(m_low, xe)) {
+                    let (b, mut d) = traded(b, &less, xe, Some(e));
+                    d.extends_hover = true;
+                    return Ok((b, d));
+                }
             }
         }
         // Step 4: relax the link's outage probability, keeping the last shares.
@@ -944,14 +1120,20 @@ impl<'a> Mpc<'a> {
             Mode::Flying => {
                 let (w, design) = self.flying_beam(&q3, &usv, link);
                 command.w = w;
-                command.link = design;
+                command.link = LinkDesign {
+                    closed_in: command.link.closed_in,
+                    ..design
+                };
             }
             Mode::Hovering => {
                 let shares = self.schedule_at(n, n, span, sensed);
                 if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
-                    command.link = design;
+                    command.link = LinkDesign {
+                        closed_in: command.link.closed_in,
+                        ..design
+                    };
                 }
             }
         }

@@ -224,7 +224,8 @@ fn link_line(s: &RunSummary) -> String {
         "link: Rician K = {:.1} dB, correlation {:.2}, channel state {} (pilot NMSE {:.1} dB), \
          eps {:.0e}: outage {outages}/{} slots (rate {:.3}%, design expected {:.3}); fading margin \
          mean {:.2} dB, max {:.2} dB; p_max bound in {} slots (outage relaxed in {}, sensing kept \
-         {:.0}%; hovers lengthened by {} slots; link given up for sensing in {}); {reserve}",
+         {:.0}%; hovers lengthened by {} slots; link given up for sensing in {}; the UAV closed in on the \
+         USV in {}); {reserve}",
         t.rician_k_db,
         l.correlation,
         l.channel_state,
@@ -240,5 +241,6 @@ fn link_line(s: &RunSummary) -> String {
         100.0 * l.sensing_kept_when_bound,
         l.inserted_slots,
         l.link_lost_slots,
+        l.closed_in_slots,
     )
 }

@@ -89,7 +89,7 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
         );
         let l = &s.link;
         println!(
-            "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2}); hovers lengthened by {:.2} slots per run",
+            "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2}); hovers lengthened by {:.2} slots per run; the UAV closed in on the USV in {:.2}",
             l.channel_state,
             l.outage_probability,
             100.0 * l.outage_rate,
@@ -97,7 +97,8 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
             l.margin_db.p95,
             l.power_bound_slots.mean,
             l.outage_relaxed_slots.mean,
-            l.inserted_slots.mean
+            l.inserted_slots.mean,
+            l.closed_in_slots.mean
         );
         if let Some(ol) = &s.open_loop {
             println!(

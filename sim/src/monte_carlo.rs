@@ -171,6 +171,8 @@ pub struct Row {
     pub outage_relaxed_slots: usize,
     /// Slots the loop inserted into hovers (a hover lengthened rather than the link relaxed).
     pub inserted_slots: usize,
+    /// Slots where the UAV closed in on the USV for the link.
+    pub closed_in_slots: usize,
     /// Slots where some constraint failed (rate, power, speed, obstacle or a collision).
     pub violation_slots: usize,
     /// Why the run failed; empty when it did not.
@@ -187,13 +189,13 @@ pub struct Row {
 
 const TIMINGS_HEADER: &str = "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms";
 
-const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,inserted_slots,error";
+const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,inserted_slots,closed_in_slots,error";
 
 impl Row {
     fn csv(&self) -> String {
         let d = &self.draw;
         format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},{:.6},{},{:.6},{:e},{:.6},{},{},{},{},\"{}\"",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{},{:.6},{},{},{},{:.6},{},{:.6},{:e},{:.6},{},{},{},{},{},\"{}\"",
             self.run,
             d.seed,
             d.layout_seed,
@@ -227,6 +229,7 @@ impl Row {
             self.outage_relaxed_slots,
             self.violation_slots,
             self.inserted_slots,
+            self.closed_in_slots,
             self.error.replace('"', "'").replace('\n', " "),
         )
     }
@@ -297,6 +300,7 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         power_bound_slots: 0,
         outage_relaxed_slots: 0,
         inserted_slots: 0,
+        closed_in_slots: 0,
         violation_slots: 0,
         error: String::new(),
         plan_ms: 0.0,
@@ -334,6 +338,7 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
     row.power_bound_slots = closed.link.power_bound_slots;
     row.outage_relaxed_slots = closed.link.outage_relaxed_slots;
     row.inserted_slots = closed.link.inserted_slots;
+    row.closed_in_slots = closed.link.closed_in_slots;
     row.violation_slots = closed.slots - closed.slots_all_ok;
     if compare_open_loop {
         let open_options = RunOptions {
@@ -440,6 +445,8 @@ pub struct StudyLink {
     pub outage_relaxed_slots: Stats,
     /// Slots per run the loop inserted into hovers.
     pub inserted_slots: Stats,
+    /// Slots per run where the UAV closed in on the USV for the link.
+    pub closed_in_slots: Stats,
 }
 
 /// Mean wall-clock times of a study's runs (ms).
@@ -531,6 +538,7 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
             power_bound_slots: Stats::of(ok.iter().map(|r| r.power_bound_slots as f64)),
             outage_relaxed_slots: Stats::of(ok.iter().map(|r| r.outage_relaxed_slots as f64)),
             inserted_slots: Stats::of(ok.iter().map(|r| r.inserted_slots as f64)),
+            closed_in_slots: Stats::of(ok.iter().map(|r| r.closed_in_slots as f64)),
         },
         open_loop: open,
         failures: rows
@@ -614,6 +622,7 @@ fn parse_row(line: &str) -> Option<Row> {
         outage_relaxed_slots: n(30),
         violation_slots: n(31),
         inserted_slots: n(32),
+        closed_in_slots: n(33),
         error: error.trim_end_matches('"').to_string(),
         plan_ms: 0.0,
         replan_p99_ms: 0.0,

@@ -144,6 +144,9 @@ pub struct SlotRecord {
     /// The link could not close even alone at `p_max`: the slot's power went to sensing
     /// ([`planner::mpc::LinkDesign::link_lost`]).
     pub link_lost: bool,
+    /// How far (m) the UAV's set-point closed in on the USV's for the link
+    /// ([`planner::mpc::LinkDesign::closed_in`]); 0 when it did not.
+    pub closed_in: f64,
     /// Least obstacle clearance of the USV (m).
     pub clearance: f64,
     /// Hull contact with an obstacle during the slot.
@@ -297,6 +300,8 @@ pub struct LinkReport {
     pub inserted_slots: usize,
     /// Slots where the link could not close even alone at `p_max` and the slot sensed instead.
     pub link_lost_slots: usize,
+    /// Slots where the UAV closed in on the USV for the link.
+    pub closed_in_slots: usize,
 }
 
 /// A given sequence of true fading coefficients by slot, instead of the draws of the scenario's
@@ -447,6 +452,7 @@ pub fn simulate(
             power_bound: cmd.link.power_bound,
             sensing_kept: cmd.link.sensing_kept,
             link_lost: cmd.link.link_lost,
+            closed_in: cmd.link.closed_in,
             clearance,
             contact: physics.contact,
             saturated: physics.usv_saturated,
@@ -613,13 +619,14 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
         hover_link_reserve_db: scenario.hover_link_reserve_db(),
         inserted_slots: records.iter().filter(|r| r.inserted).count(),
         link_lost_slots: records.iter().filter(|r| r.link_lost).count(),
+        closed_in_slots: records.iter().filter(|r| r.closed_in > 0.0).count(),
     }
 }
 
 /// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
 pub fn slots_csv(records: &[SlotRecord]) -> String {
     let mut out = String::from(
-        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost\n",
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost,closed_in_m\n",
     );
     let (mut cp, mut cr) = (0.0, 0.0);
     for r in records {
@@ -635,7 +642,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             Mode::Hovering => "hovering",
         };
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{}\n",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{},{:.6}\n",
             r.n,
             mode,
             r.stage,
@@ -681,6 +688,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             r.plan_slot,
             r.inserted,
             r.link_lost,
+            r.closed_in,
         ));
     }
     out

@@ -179,3 +179,62 @@ fn a_hover_whose_last_slot_cannot_close_is_lengthened_and_the_slots_are_accounte
     let extra: f64 = inserted.iter().map(|r| r.realized.total()).sum();
     assert!(extra > 0.0);
 }
+
+#[test]
+fn a_fade_the_link_cannot_close_at_the_stand_off_is_met_by_closing_in() {
+    // Every slot faded by 5 dB: beside the hovers' stand-offs not even the link alone closes
+    // at `p_max`, so the loop moves the UAV toward the USV for those slots; without closing in
+    // (the ablation option) the same slots are outages.
+    let s = wave3_with_fading(ChannelState::Estimated, -200.0);
+    let p = &s.params;
+    let m = planner::plan(&s).unwrap();
+    let faded = |_: usize| Complex64::new(10f64.powf(-5.0 / 20.0), 0.0);
+    let on = RunOptions::default();
+    let mut off = RunOptions::default();
+    off.mpc.close_in = false;
+    let (with, summary) = simulate(&s, &m.plan, &on, Some(&faded));
+    let (without, blind) = simulate(&s, &m.plan, &off, Some(&faded));
+    assert!(without.iter().all(|r| r.closed_in == 0.0));
+    assert_eq!(blind.link.closed_in_slots, 0);
+    let closed: Vec<&SlotRecord> = with.iter().filter(|r| r.closed_in > 0.0).collect();
+    assert!(!closed.is_empty(), "the loop never closed in");
+    assert_eq!(summary.link.closed_in_slots, closed.len());
+    for r in &closed {
+        assert!(r.closed_in <= p.v_uav_max * p.slot + 1e-9, "slot {}", r.n);
+        if r.mode == planner::plan::Mode::Hovering {
+            // A hovering UAV's set-point left the hover point by `closed_in`, straight toward
+            // the USV's set-point.
+            let left = (r.commanded_uav - r.planned_uav).norm();
+            assert!((left - r.closed_in).abs() < 1e-6, "slot {}: {left} m", r.n);
+            let commanded = (r.commanded_uav - r.commanded_usv).norm();
+            let from_hover = (r.planned_uav - r.commanded_usv).norm();
+            assert!(
+                (from_hover - commanded - r.closed_in).abs() < 1e-6,
+                "slot {}: {commanded} m, {from_hover} m from the hover point",
+                r.n
+            );
+        }
+    }
+    assert!(
+        closed
+            .iter()
+            .any(|r| r.mode == planner::plan::Mode::Hovering),
+        "no hover slot closed in"
+    );
+    println!(
+        "outage slots: {} closing in, {} without; closed in {}; targets short {} / {}",
+        summary.rate_outage_slots,
+        blind.rate_outage_slots,
+        closed.len(),
+        summary.targets_short,
+        blind.targets_short
+    );
+    assert!(
+        summary.rate_outage_slots < blind.rate_outage_slots,
+        "{} outage slots closing in, {} without",
+        summary.rate_outage_slots,
+        blind.rate_outage_slots
+    );
+    assert!(summary.targets_short <= blind.targets_short);
+    assert_eq!(summary.power_violations, 0);
+}
