@@ -45,8 +45,8 @@
 //!    `none`): every share, the
 //!    last ones too, is scaled down as little as fits beside the link at ε (if not even the
 //!    link alone fits at ε and the loop learns the channel, beside the link at the least of
-//!    [`RELAXED_OUTAGES`] at which it fits alone), and the simulator flies the same plan slot again
-//!    ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
+//!    [`RELAXED_OUTAGES`] at which it fits alone), and the simulator flies the same plan slot
+//!    again ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
 //!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing;
 //! 4. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
 //!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
@@ -65,8 +65,9 @@
 //!
 //! **Closing in.** When a slot's link could not be designed at ε (lost, or its outage bound
 //! relaxed by the rule) and the loop learns the channel (not under `none`, where every slot is
-//! designed for the Rician law's ε-quantile), the UAV's set-point moves toward the USV's, as far as the link alone at
-//! ε would need at most half of `p_max` there and at most what the UAV flies in a slot at
+//! designed for the Rician law's ε-quantile), the UAV's set-point moves toward the USV's, as
+//! far as the link alone at ε would need at most half of `p_max` there and at most what the
+//! UAV flies in a slot at
 //! `v_uav_max`, and the slot is designed again from there ([`LinkDesign::closed_in`]; off with
 //! [`MpcOptions::close_in`]). The path loss goes with the fourth power of the distance, so on
 //! `paper-default` 20 m from a 59 m stand-off buy about 1.4 dB, and the UAV flies cheaper than
@@ -122,8 +123,8 @@ pub const MPC_ITERATIONS: usize = 4;
 pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
 
 /// The most slots the replanner lengthens one hover by (rule step 3 of the module
-/// documentation) when it learns the channel (`delayed`, `estimated`), each one hover slot of energy more than planned (about 0.19 kJ on
-/// `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): at most
+/// documentation) when it learns the channel (`delayed`, `estimated`), each one hover slot of
+/// energy more than planned (about 0.19 kJ on `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): at most
 /// 3 and 6 slots (without closing in) left 33 and 23 runs with an outage or a target short,
 /// for a mean energy overrun of +2.65% and +2.76%; with closing in (before its sensing
 /// allowance) at most 8, 10 and 14 left 12, 11 and 10, for +2.83%, +2.87% and +2.88%: a long
@@ -482,6 +483,12 @@ impl<'a> Mpc<'a> {
         self.scenario.truth.outage_probability
     }
 
+    /// The least position margin (dB) the rule shrinks the link's margin to (step 1 of the
+    /// module documentation's rule): 0.05 dB, or the options' margin if that is smaller.
+    fn least_margin_db(&self) -> f64 {
+        0.05f64.min(self.options.link_margin_db)
+    }
+
     /// Parameters with a link margin (dB) on Γ_c and the link's noise divided by the design
     /// gain `x` (the beams then meet Γ_c at `|ι|² = x`).
     fn designed(&self, margin_db: f64, x: f64) -> models::Params {
@@ -580,9 +587,8 @@ impl<'a> Mpc<'a> {
         let p = &self.scenario.params;
         let offset = c.usv_target - c.uav_target;
         let r = offset.norm();
-        let x = link.gain_quantile(eps);
-        let margin = 10f64.powf(0.05f64.min(self.options.link_margin_db) / 10.0);
-        let d_need = models::thresholds::comm_distance(p, p.gamma_c, 0.5 * p.p_max * x / margin);
+        let pm = self.designed(self.least_margin_db(), link.gain_quantile(eps));
+        let d_need = models::thresholds::comm_distance(&pm, pm.gamma_c, 0.5 * p.p_max);
         let r_need = models::thresholds::horizontal_reach(p, d_need).unwrap_or(0.0);
         let reach = p.v_uav_max * p.slot;
         let mut delta = (r - r_need).min(reach);
@@ -874,7 +880,7 @@ impl<'a> Mpc<'a> {
                 return Ok((b, full));
             }
         }
-        let m_low = 0.05f64.min(m0);
+        let m_low = self.least_margin_db();
         // The slot's sensing with target k's share scaled by `f(k is in its last slot)`.
         let scaled = |f: &dyn Fn(bool) -> f64| -> Vec<ScheduledTarget> {
             sched
@@ -988,11 +994,15 @@ impl<'a> Mpc<'a> {
                 &[]
             };
             let bounds = std::iter::once(eps).chain(relaxed.iter().copied().filter(|&e| e > eps));
+            let mut tried = None;
             for e in bounds {
+                // A bound whose quantile is no higher than the last one tried designs the same
+                // slot again (the law's quantiles saturate when it has no spread).
                 let xe = link.gain_quantile(e);
-                if xe < x {
+                if tried.is_some_and(|t| xe <= t) {
                     continue;
                 }
+                tried = Some(xe);
                 if let Some((less, b)) = largest(&all, &self.designed(m_low, xe)) {
                     let (b, mut d) = traded(b, &less, xe, Some(e));
                     d.extends_hover = true;
@@ -1116,27 +1126,24 @@ impl<'a> Mpc<'a> {
         let p = &self.scenario.params;
         let span = self.span_of(n);
         let q3 = at_altitude(p, &uav);
+        // Where the set-point closed in stays what the command did.
+        let closed_in = command.link.closed_in;
         match span.mode {
             Mode::Flying => {
                 let (w, design) = self.flying_beam(&q3, &usv, link);
                 command.w = w;
-                command.link = LinkDesign {
-                    closed_in: command.link.closed_in,
-                    ..design
-                };
+                command.link = design;
             }
             Mode::Hovering => {
                 let shares = self.schedule_at(n, n, span, sensed);
                 if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
-                    command.link = LinkDesign {
-                        closed_in: command.link.closed_in,
-                        ..design
-                    };
+                    command.link = design;
                 }
             }
         }
+        command.link.closed_in = closed_in;
     }
 
     fn hovering(
