@@ -493,19 +493,36 @@ fn usv_end_points(
                 .collect()
         })
         .collect();
-    // One layer of the chain: the least cost of reaching each point of `to` from `prev`.
+    // One layer of the chain: the least cost of reaching each point of `to` from `prev`, by
+    // flying leg `e`. A leg costs at least its UAV part (the USV's part is never negative, and
+    // rounding is monotone), so the points of `prev` are tried in increasing order of their
+    // cost and the rest skipped once that bound alone reaches the best found: the same minimum
+    // and, ties going to the first point as in a plain scan, the same argument.
     let layer = |prev: &[(f64, Option<Vector2<f64>>)],
                  to: &[Option<Vector2<f64>>],
-                 step: &dyn Fn(&Vector2<f64>, &Vector2<f64>) -> f64|
+                 e: usize|
      -> (Vec<f64>, Vec<usize>) {
+        let mut by_cost: Vec<(usize, f64, Vector2<f64>)> = prev
+            .iter()
+            .enumerate()
+            .filter_map(|(j, (c0, a))| a.map(|a| (j, *c0, a)))
+            .filter(|x| x.1.is_finite())
+            .collect();
+        by_cost.sort_by(|x, y| x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)));
         let mut cost = vec![f64::INFINITY; to.len()];
         let mut parent = vec![0; to.len()];
         for (k, b) in to.iter().enumerate() {
             let Some(b) = b else { continue };
-            for (j, (c0, a)) in prev.iter().enumerate() {
-                let Some(a) = a else { continue };
-                let c = c0 + step(a, b);
-                if c < cost[k] {
+            for &(j, c0, a) in &by_cost {
+                if c0 > cost[k] {
+                    break;
+                }
+                let (t, uav) = chain.fly_uav(e, &a, b);
+                if c0 + uav > cost[k] {
+                    continue;
+                }
+                let c = c0 + (uav + input.usv_leg_energy(&a, b, t));
+                if c < cost[k] || (c == cost[k] && j < parent[k]) {
                     cost[k] = c;
                     parent[k] = j;
                 }
@@ -516,7 +533,7 @@ fn usv_end_points(
     let mut prev: Vec<(f64, Option<Vector2<f64>>)> = vec![(0.0, Some(input.start))];
     let mut parents: Vec<Vec<usize>> = Vec::with_capacity(e_count);
     for e in 0..e_count {
-        let (cost, parent) = layer(&prev, &circles[e], &|a, b| chain.fly(e, a, b));
+        let (cost, parent) = layer(&prev, &circles[e], e);
         parents.push(parent);
         // The USV waits at one point through the hover (sailing during it would keep the UAV
         // hovering at 170 W; a chain that allowed it chose to wait on every layout measured).
@@ -526,8 +543,7 @@ fn usv_end_points(
             .map(|(c0, b)| (b.map_or(f64::INFINITY, |b| c0 + chain.hold(e, &b, &b)), b))
             .collect();
     }
-    let last = |a: &Vector2<f64>, b: &Vector2<f64>| chain.fly(e_count, a, b);
-    let (cost, parent) = layer(&prev, &[Some(input.end)], &last);
+    let (cost, parent) = layer(&prev, &[Some(input.end)], e_count);
     if !cost[0].is_finite() {
         return None;
     }
@@ -574,7 +590,14 @@ impl<'a, 'b> EndPointChain<'a, 'b> {
 
     /// Flying leg `e` (into hover `e`, or to the end point): the UAV's propulsion and the USV
     /// from `from` to `to`, at the duration [`initial_point`] gives the leg.
+    #[cfg(test)]
     fn fly(&self, e: usize, from: &Vector2<f64>, to: &Vector2<f64>) -> f64 {
+        let (t, uav) = self.fly_uav(e, from, to);
+        uav + self.input.usv_leg_energy(from, to, t)
+    }
+
+    /// Flying leg `e`'s duration and the UAV's part of its energy (propulsion and `p_c`).
+    fn fly_uav(&self, e: usize, from: &Vector2<f64>, to: &Vector2<f64>) -> (f64, f64) {
         let (p, input) = (self.input.params, self.input);
         let q_from = if e == 0 {
             input.start
@@ -584,7 +607,7 @@ impl<'a, 'b> EndPointChain<'a, 'b> {
         let q_to = self.hover.get(e).copied().unwrap_or(input.end);
         let dq = (q_to - q_from).norm();
         let t = start_leg_time(p, self.cruise, dq, (to - from).norm());
-        t * (uav_propulsion_power(p, dq / t) + p.p_comm) + input.usv_leg_energy(from, to, t)
+        (t, t * (uav_propulsion_power(p, dq / t) + p.p_comm))
     }
 
     /// Hover `e`: the UAV waits its required time, or longer for the USV to sail from `from`
