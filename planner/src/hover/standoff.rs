@@ -35,19 +35,50 @@ pub fn hover_radio_estimate(
     dir: &Vector2<f64>,
     reserve: f64,
 ) -> f64 {
-    let uav = at_altitude(params, q);
-    let usv = q + dir * r;
-    let au = steering(params.array, params.antennas, &uav, &on_water(&usv));
-    let m2 = (params.antennas * params.antennas) as f64;
-    let comm = reserve * comm_power_for_distance(params, distance(&uav, &usv));
-    let mut sensing = 0.0;
-    for t in targets {
-        let a = steering(params.array, params.antennas, &uav, &on_water(t));
-        let rho = (inner(&a, &au).norm_sqr() / m2).min(1.0 - 1e-9);
-        let g = mrt_sensing_snr(params, 1.0, distance(&uav, t));
-        sensing += params.gamma_s_total() / (g * (1.0 - rho));
+    HoverEstimate::new(params, q, targets).at(slots, r, dir, reserve)
+}
+
+/// [`hover_radio_estimate`] of one hover point at many radii: what does not depend on the
+/// USV's position (the targets' steering vectors and MRT gains) is computed once.
+struct HoverEstimate<'a> {
+    params: &'a Params,
+    q: Vector2<f64>,
+    uav: nalgebra::Vector3<f64>,
+    /// Per target: its steering vector and its MRT sensing SNR per watt.
+    targets: Vec<(models::array::CVector, f64)>,
+}
+
+impl<'a> HoverEstimate<'a> {
+    fn new(params: &'a Params, q: &Vector2<f64>, targets: &[Vector2<f64>]) -> Self {
+        let uav = at_altitude(params, q);
+        let targets = targets
+            .iter()
+            .map(|t| {
+                let a = steering(params.array, params.antennas, &uav, &on_water(t));
+                (a, mrt_sensing_snr(params, 1.0, distance(&uav, t)))
+            })
+            .collect();
+        Self {
+            params,
+            q: *q,
+            uav,
+            targets,
+        }
     }
-    slots * comm + sensing
+
+    fn at(&self, slots: f64, r: f64, dir: &Vector2<f64>, reserve: f64) -> f64 {
+        let params = self.params;
+        let usv = self.q + dir * r;
+        let au = steering(params.array, params.antennas, &self.uav, &on_water(&usv));
+        let m2 = (params.antennas * params.antennas) as f64;
+        let comm = reserve * comm_power_for_distance(params, distance(&self.uav, &usv));
+        let mut sensing = 0.0;
+        for (a, g) in &self.targets {
+            let rho = (inner(a, &au).norm_sqr() / m2).min(1.0 - 1e-9);
+            sensing += params.gamma_s_total() / (g * (1.0 - rho));
+        }
+        slots * comm + sensing
+    }
 }
 
 /// The stand-off radius (m) that minimizes [`hover_radio_estimate`] over `[0, r_max]`, where
@@ -64,13 +95,11 @@ pub fn standoff_radius(
     let budget = reserve_budget(params, reserve);
     let d_max = models::thresholds::comm_distance(params, params.gamma_c, budget);
     let r_max = horizontal_reach(params, d_max).unwrap_or(0.0);
+    let estimate = HoverEstimate::new(params, q, targets);
     let steps = 100;
     (0..=steps)
         .map(|i| r_max * i as f64 / steps as f64)
-        .map(|r| {
-            let e = hover_radio_estimate(params, q, targets, slots, r, dir, reserve);
-            (r, e)
-        })
+        .map(|r| (r, estimate.at(slots, r, dir, reserve)))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(0.0, |(r, _)| r)
 }
