@@ -161,8 +161,9 @@ fn family_counts(k: usize) -> Vec<usize> {
     out
 }
 
-/// The clusterings the proposed method's search starts from: for every cluster count `E` of
-/// [`family_counts`] below `K` and every capacity `c` from `⌈K/E⌉` to `Z`,
+/// The clusterings the proposed method's search starts from: for every cluster count `E` below
+/// `K` (every count up to [`FAMILY_COUNTS`] targets, else a geometric grid of that many counts
+/// from 1 to `K`) and every capacity `c` from `⌈K/E⌉` to `Z`,
 /// [`cluster_with_capacity`] where it covers; then `E = K`, one target per hover point. Distinct
 /// partitions only, in that order.
 ///

@@ -18,7 +18,9 @@
 //!    hover slots a P6 probe ([`super::probe`]) adds at it: a cheap estimate of the plan.
 //! 3. **Refine.** One hover point per target always, and up to [`MAX_REFINED`] clusterings of
 //!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, are refined by P3
-//!    ([`jobs_for`] says how), each in its full Bi-TSPN order (Held-Karp up to 16 hover points,
+//!    (clusterings held at their centroids; one target per point held above the targets, and
+//!    within [`NEAR_ABOVE`] m of them with P6's hover lengths in the Bi-TSPN and the UAV-energy
+//!    orders), each order in full (Held-Karp up to 16 hover points,
 //!    [`super::order_search`] above). Where fewer pass the probe, the rest are filled with clusterings
 //!    whose probe failed at the start and whose start is within [`SCREEN_MARGIN`] of the least
 //!    (P3 and P5 move the USV from where the probe saw it: measured on the horizontal array,
