@@ -1,11 +1,12 @@
 //! The Bi-TSPN visiting order (eq. (cost)) is exact up to Held-Karp's 16 hover points and
 //! within 0.5% of the exact optimum above that, on the planner's own cost matrices: layouts of
-//! the `paper-default` generator with 17-50 targets, one hover point each (19-52 nodes with
+//! the `paper-default` generator with 17-58 targets, one hover point each (19-60 nodes with
 //! the start and the end), the spread scaled with √K to keep the density.
 //!
 //! Up to 30 targets the optimum is computed here by the DFJ branch and cut
 //! (`planner::hover::dfj`); above that it was computed offline by the same solver (release
-//! build, 1-200 s each) and is pinned below. `cargo test --release -p tests --test
+//! build, with reduced-cost fixing: 0.2-53 s each, 760 s for layout 1 of 55 targets) and is pinned
+//! below. `cargo test --release -p tests --test
 //! order_optimality -- --ignored` recomputes and prints every optimum.
 
 use nalgebra::Vector2;
@@ -39,7 +40,7 @@ fn matrix(k: usize, seed: u64) -> Vec<Vec<f64>> {
 }
 
 /// Optima (J) of the instances above 30 targets, from the DFJ branch and cut.
-const OPTIMA: [(usize, u64, f64); 8] = [
+const OPTIMA: [(usize, u64, f64); 12] = [
     (34, 1, 74955.407820),
     (34, 2, 81222.042466),
     (40, 1, 88023.562129),
@@ -48,6 +49,10 @@ const OPTIMA: [(usize, u64, f64); 8] = [
     (45, 2, 105249.090249),
     (50, 1, 106051.809492),
     (50, 2, 112117.036606),
+    (55, 1, 121305.891944),
+    (55, 2, 124055.711114),
+    (58, 1, 126067.450114),
+    (58, 2, 130111.480067),
 ];
 
 #[test]
@@ -106,7 +111,7 @@ fn the_order_is_within_half_a_percent_above_16_hover_points() {
         );
         checked += 1;
     }
-    assert_eq!(checked, 16);
+    assert_eq!(checked, 20);
 }
 
 #[test]

@@ -13,8 +13,10 @@
 //! Cuts are global and kept for every node of the depth-first search, which branches on the
 //! most fractional edge, one side first, and prunes on the best path found so far (started from
 //! the local search). Before branching, the edges whose reduced cost at the root LP lifts its
-//! bound above that path leave the model (reduced-cost fixing): on the pinned 50-target
-//! instance 460 nodes in 10 s instead of minutes, the same optimum.
+//! bound above that path leave the model, and within each node's subtree those its own LP
+//! excludes get no variable (reduced-cost fixing). Measured (release, one core) on the pinned
+//! instances of `tests/tests/order_optimality.rs`: 45 targets in 0.4 s against 3.4 s without,
+//! 50 targets in 2.0 s against 47.7 s, the same optima; 55 and 58 targets in 9-760 s.
 
 use super::order::path_cost;
 use crate::conic::{Affine, Problem, SolveError, Var, c, v};

@@ -131,6 +131,7 @@ impl<'a> Path<'a> {
 type Touched = Vec<usize>;
 
 /// The cheapest `NEIGHBOURS` predecessors and successors of every node.
+#[derive(Clone)]
 struct Candidates {
     pred: Vec<Vec<usize>>,
     succ: Vec<Vec<usize>>,
@@ -320,10 +321,43 @@ fn nearest_neighbour(cost: &[Vec<f64>]) -> Vec<usize> {
     seq
 }
 
-/// The open path 0 → n − 1 through every node found by iterated local search from the
-/// nearest-neighbour path (module documentation). Deterministic.
+/// Starts of [`search`] on paths of at most [`WINDOW_ABOVE`] nodes: the nearest-neighbour path
+/// and seeded random ones, the kicks shared among them. One local search's kicks repair short
+/// segments; a path that needs a long stretch rebuilt can stay above the optimum for any number
+/// of kicks (measured: a 60-node layout at +1.43% with 600 kicks and with 20 000), where another
+/// start finds it. Four starts of 150 kicks reach every optimum of the 34-60 node instances of
+/// `tests/tests/order_optimality.rs` within 0.15% in the time of one start of 600.
+pub const STARTS: usize = 4;
+
+/// The open path 0 → n − 1 through every node found by iterated local search (module
+/// documentation): from [`STARTS`] starts up to [`WINDOW_ABOVE`] nodes (the least path, the
+/// first of equals), from the nearest-neighbour path above. Deterministic.
 pub fn search(cost: &[Vec<f64>]) -> Vec<usize> {
-    search_from(cost, nearest_neighbour(cost))
+    let n = cost.len();
+    if n <= 3 || n > WINDOW_ABOVE {
+        return search_from(cost, nearest_neighbour(cost));
+    }
+    let per = kicks(n).div_ceil(STARTS);
+    let cand = Candidates::new(cost);
+    let mut rng = Rng(0x57A7 ^ n as u64);
+    let mut best = run_with(cost, nearest_neighbour(cost), per, cand.clone());
+    let mut best_cost = path_cost(cost, &best);
+    for _ in 1..STARTS {
+        let mut inner: Vec<usize> = (1..n - 1).collect();
+        for i in (1..inner.len()).rev() {
+            inner.swap(i, rng.below(i + 1));
+        }
+        let mut start = vec![0];
+        start.extend(inner);
+        start.push(n - 1);
+        let path = run_with(cost, start, per, cand.clone());
+        let c = path_cost(cost, &path);
+        if c < best_cost {
+            best = path;
+            best_cost = c;
+        }
+    }
+    best
 }
 
 /// [`search`] with `kicks` kicks instead of the size's default.
