@@ -325,8 +325,9 @@ fn nearest_neighbour(cost: &[Vec<f64>]) -> Vec<usize> {
 /// and seeded random ones, the kicks shared among them. One local search's kicks repair short
 /// segments; a path that needs a long stretch rebuilt can stay above the optimum for any number
 /// of kicks (measured: a 60-node layout at +1.43% with 600 kicks and with 20 000), where another
-/// start finds it. Four starts of 150 kicks reach every optimum of the 34-60 node instances of
-/// `tests/tests/order_optimality.rs` within 0.15% in the time of one start of 600.
+/// start finds it. Four starts sharing the kicks reach every optimum of the 19-60 node
+/// instances of `tests/tests/order_optimality.rs` within 0.26% (17 of 20 exactly) in about the
+/// time of one start with all of them.
 pub const STARTS: usize = 4;
 
 /// The open path 0 → n − 1 through every node found by iterated local search (module

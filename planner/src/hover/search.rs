@@ -330,7 +330,14 @@ pub fn candidates(
             jobs_for(i, singles, scenario.planner.probed_hover_lengths)
         })
         .collect();
-    let priority: Vec<usize> = (0..jobs.len()).collect();
+    // Longest first (a job's work grows with its hover points, and twice with the probe), so
+    // that no thread is left with a long job at the end; results come back in job order.
+    let work = |j: &Job| {
+        let points = family[j.structure.clustering].clusters.len();
+        points * if j.probed { 2 } else { 1 }
+    };
+    let mut priority: Vec<usize> = (0..jobs.len()).collect();
+    priority.sort_by_key(|&i| std::cmp::Reverse(work(&jobs[i])));
     progress.phase("P3 refinement of the candidates", jobs.len());
     type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
     let refined: Vec<Refined> = crate::queue::in_priority_order(jobs, &priority, |job| {
