@@ -16,7 +16,7 @@
 //! bound above that path leave the model, and within each node's subtree those its own LP
 //! excludes get no variable (reduced-cost fixing). Measured (release, one core) on the pinned
 //! instances of `tests/tests/order_optimality.rs`: 45 targets in 0.4 s against 3.4 s without,
-//! 50 targets in 2.0 s against 47.7 s, the same optima; 55 and 58 targets in 9-760 s.
+//! 50 targets in 2.0 s against 47.7 s, the same optima; 55 and 58 targets in 7-760 s.
 
 use super::order::path_cost;
 use crate::conic::{Affine, Problem, SolveError, Var, c, v};
@@ -304,9 +304,13 @@ pub fn solve(cost: &[Vec<f64>], upper: &[usize]) -> Result<Exact, SolveError> {
         }
         // The same fixing within this node's subtree, by its own LP.
         let lifted = bound - bound.abs() * 1e-7;
+        let mut is_fixed = vec![false; x.len()];
+        for f in &fixed {
+            is_fixed[f.0] = true;
+        }
         let mut fixed = fixed;
         for (j, &r) in reduced.iter().enumerate() {
-            if j > 0 && x[j] < 1e-6 && lifted + r > best.1 && !fixed.iter().any(|f| f.0 == j) {
+            if j > 0 && !is_fixed[j] && x[j] < 1e-6 && lifted + r > best.1 {
                 fixed.push((j, false));
             }
         }
