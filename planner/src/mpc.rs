@@ -122,6 +122,24 @@ pub const MPC_ITERATIONS: usize = 4;
 /// rule): up to designing for the 99th percentile's complement, an outage nine times in ten.
 pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
 
+/// The bounds of [`RELAXED_OUTAGES`] above `eps` with the design gains `link` gives them, each
+/// gain above the last kept (from `x`, `eps`'s own): a bound whose quantile is no higher designs
+/// the same slot again (the law's quantiles saturate when it has no spread). Rule steps 3 and 4
+/// of the module documentation try them in this order; computed as they are tried.
+fn relaxed_bounds(link: &LinkBelief, eps: f64, x: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+    let mut last = x;
+    RELAXED_OUTAGES
+        .into_iter()
+        .filter(move |&e| e > eps)
+        .filter_map(move |e| {
+            let xe = link.gain_quantile(e);
+            (xe > last).then(|| {
+                last = xe;
+                (e, xe)
+            })
+        })
+}
+
 /// The most slots the replanner lengthens one hover by (rule step 3 of the module
 /// documentation) when it learns the channel (`delayed`, `estimated`), each one hover slot of
 /// energy more than planned (about 0.19 kJ on `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): at most
@@ -988,36 +1006,29 @@ impl<'a> Mpc<'a> {
         // repeated slot makes the rest up, so the link need not give way to the last shares.
         if last.iter().any(|&l| l) && self.may_extend(n) {
             let all = |f: f64| scaled(&|_| f);
-            let relaxed: &[f64] = if self.learns_channel() {
-                &RELAXED_OUTAGES
-            } else {
-                &[]
-            };
-            let bounds = std::iter::once(eps).chain(relaxed.iter().copied().filter(|&e| e > eps));
-            let mut tried = None;
-            for e in bounds {
-                // A bound whose quantile is no higher than the last one tried designs the same
-                // slot again (the law's quantiles saturate when it has no spread).
-                let xe = link.gain_quantile(e);
-                if tried.is_some_and(|t| xe <= t) {
-                    continue;
-                }
-                tried = Some(xe);
-                if let Some((less, b)) = largest(&all, &self.designed(m_low, xe)) {
+            let lengthened = |e: f64, xe: f64, params: &models::Params| {
+                largest(&all, params).map(|(less, b)| {
                     let (b, mut d) = traded(b, &less, xe, Some(e));
                     d.extends_hover = true;
-                    return Ok((b, d));
+                    (b, d)
+                })
+            };
+            if let Some(found) = lengthened(eps, x, &pmm) {
+                return Ok(found);
+            }
+            // Relaxed bounds only where the loop learns the channel (see `learns_channel`).
+            if self.learns_channel() {
+                for (e, xe) in relaxed_bounds(link, eps, x) {
+                    if let Some(found) = lengthened(e, xe, &self.designed(m_low, xe)) {
+                        return Ok(found);
+                    }
                 }
             }
         }
         // Step 4: relax the link's outage probability, keeping the last shares.
         let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
         let (mut relaxed, mut relaxed_eps) = (x, eps);
-        for e in RELAXED_OUTAGES {
-            let xe = link.gain_quantile(e);
-            if e <= eps || xe <= relaxed {
-                continue;
-            }
+        for (e, xe) in relaxed_bounds(link, eps, x) {
             (relaxed, relaxed_eps) = (xe, e);
             let pe = self.designed(m_low, relaxed);
             if let Ok(b) = solve_slot(&pe, q3, b1, &last_only, Budget::Hard) {
