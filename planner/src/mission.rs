@@ -29,6 +29,15 @@ use std::time::Instant;
 /// checks them in order a few at a time (measured on `paper-default`: 45 ms of its 0.35 s).
 pub const UNCAPPED_BELOW: f64 = 0.002;
 
+/// Once a candidate has planned completely, another is skipped (its stages not planned) when
+/// its probed figure (P3's estimate plus the hover slots the P6 probe adds, or P3's estimate
+/// alone before the probe) is more than this fraction above that plan's energy. The figure is
+/// an estimate, not a bound: the stages end below it, by 1-3% for one hover per target on the
+/// 48 `gamma-c` points of `tests/tests/consistent_sweeps.rs` and by up to 4.7% for clusters
+/// (P7 moves their USV), so a candidate a little above may still plan cheaper. Its stages run
+/// under the cap, which abandons them by a lower bound (`remaining_bound`).
+pub const SKIP_ABOVE: f64 = 0.03;
+
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
 /// 1, 2, 4, ... extra slots, so at most eight attempts.
 pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
@@ -274,12 +283,12 @@ pub fn plan_with_progress(
     });
     // In that order until one plans completely; the rest then in parallel, each under the cap
     // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
-    // is already at the cap is skipped. That is a heuristic, not a bound (P4 and P5 can end a
-    // little below the estimate), so the skip is reported as an abandonment with its figure.
+    // is more than SKIP_ABOVE above the cap is skipped. That is a heuristic, not a bound (P4 and
+    // P5 end below the estimate), so the skip is reported as an abandonment with its figure.
     let attempt = |i: usize, cap: Option<f64>| -> Attempt {
-        // Under a cap: skipped when the figure reaches it or a hover is hopeless.
+        // Under a cap: skipped when the figure is SKIP_ABOVE above it or a hover is hopeless.
         let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
-            Some(cap_j) if figure_j >= cap_j => Some(PlanError::Abandoned {
+            Some(cap_j) if figure_j >= cap_j * (1.0 + SKIP_ABOVE) => Some(PlanError::Abandoned {
                 stage: 0,
                 energy_kj: figure_j / 1e3,
                 cap_kj: cap_j / 1e3,
@@ -299,7 +308,7 @@ pub fn plan_with_progress(
             known => probe(
                 i,
                 known.as_deref().unwrap_or(&[]),
-                cap.unwrap_or(f64::INFINITY),
+                cap.map_or(f64::INFINITY, |c| c * (1.0 + SKIP_ABOVE)),
                 cap.is_some(),
             ),
         };

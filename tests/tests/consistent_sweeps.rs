@@ -7,11 +7,13 @@
 //! point whose every requirement is at most as strict as another's (Z and p_max at least as
 //! large; Γ_s, Γ_s^total and Γ_c at most as large) may cost more than 0.5% above it.
 //!
-//! Known gap (issue 14, open): along Γ_c, P3's SCA (a local method) lands in different local
-//! optima as the link's reach, and with it the stand-off radius, moves; 13 of the 192 `gamma-c`
-//! pairs of these layouts have the looser point more than 0.5% dearer (at most +2.9%: Γ_c = 10
-//! against 11 on `paper-default`). The test holds that line: no `gamma-c` pair above +3%, and no
-//! more such pairs than measured; `z-gamma-s` and `power` hold the 0.5% exactly.
+//! Known gap (issue 14, open): along Γ_c and Γ_s^total, P3's SCA and the stages (local
+//! methods) land in local optima about a percent apart. With the stand-off caps
+//! (`planner::hover::search::STANDOFF_CAPS`) and the skip margin (`planner::mission::SKIP_ABOVE`)
+//! 2 of the 192 `gamma-c` pairs of these layouts have the looser point more than 0.5% dearer (at
+//! most +0.91%: Γ_c = 11 against 12 at Γ_s^total = 10 dB on seed 2; 13 pairs and +2.9% without
+//! them). The test holds that line: no `gamma-c` pair above +1%, and no more such pairs than
+//! measured; `z-gamma-s` and `power` hold the 0.5% exactly.
 
 use models::params::ArrayGeometry;
 use sim::sweep::{Study, Values, points};
@@ -91,7 +93,7 @@ fn a_looser_requirement_never_costs_more() {
                     eprintln!("known gap: {what}");
                     gamma_c_over.push(what.clone());
                 }
-                if a.3 > b.3 * if a.0 == Study::GammaC { 1.03 } else { 1.005 } {
+                if a.3 > b.3 * if a.0 == Study::GammaC { 1.01 } else { 1.005 } {
                     bad.push(what);
                 }
             }
@@ -107,8 +109,8 @@ fn a_looser_requirement_never_costs_more() {
         bad.join("\n")
     );
     assert!(
-        gamma_c_over.len() <= 13,
-        "{} gamma-c pairs above 0.5% (13 measured):\n{}",
+        gamma_c_over.len() <= 2,
+        "{} gamma-c pairs above 0.5% (2 measured):\n{}",
         gamma_c_over.len(),
         gamma_c_over.join("\n")
     );

@@ -49,6 +49,8 @@ pub struct Prepared {
     hold: bool,
     /// Keep each hover point within this distance (m) of its start.
     radius: Option<f64>,
+    /// Largest stand-off radius (m), below the link's reach.
+    standoff_cap: Option<f64>,
     /// P3's warm start.
     warm: Option<Refined>,
     /// Least hover times (s), or empty.
@@ -77,6 +79,22 @@ impl Prepared {
     pub fn within(mut self, radius: f64) -> Self {
         self.radius = Some(radius);
         self
+    }
+
+    /// The same candidate with every stand-off radius at most `cap` (m), now and whenever the
+    /// radii are recomputed (P3's start again).
+    pub fn standoff_capped(mut self, cap: f64) -> Self {
+        self.standoff_cap = Some(cap);
+        for r in &mut self.standoff {
+            *r = r.min(cap);
+        }
+        self.warm = None;
+        self
+    }
+
+    /// The stand-off cap of [`Prepared::standoff_capped`], if any.
+    pub fn standoff_cap(&self) -> Option<f64> {
+        self.standoff_cap
     }
 
     /// A rough energy (J) of the plan, before P3's start: the order's cost (eq. (cost), flying
@@ -262,14 +280,15 @@ fn standoff_radii(
             let targets = visited_targets(scenario, prepared, e);
             let dir = usv_direction(scenario, points, e);
             let reserve = link_reserve(scenario);
-            standoff_radius(
+            let r = standoff_radius(
                 &scenario.params,
                 &points[e],
                 &targets,
                 times[e],
                 &dir,
                 reserve,
-            )
+            );
+            prepared.standoff_cap.map_or(r, |cap| r.min(cap))
         })
         .collect()
 }
@@ -376,6 +395,7 @@ pub fn prepare_ordered(
         visiting,
         hold: false,
         radius: None,
+        standoff_cap: None,
         warm: None,
         min_hover: Vec::new(),
         sensing: Vec::new(),

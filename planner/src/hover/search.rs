@@ -63,6 +63,21 @@ pub const SCREEN_MARGIN: f64 = 0.04;
 /// point is always refined).
 pub const MAX_REFINED: usize = 3;
 
+/// Stand-off caps (m): every structure is refined again with its stand-off radii capped at
+/// each of these that binds at one of its hover points at P3's start
+/// ([`super::plan::Prepared::standoff_capped`]).
+///
+/// Why: the stand-off rule ([`super::standoff`]) minimizes the hover's radio energy alone, which
+/// falls with the USV's distance out to the link's reach once the sensing beams are clear of
+/// it, so a looser link (a lower Γ_c) parks the USV farther (104 m at Γ_c = 10 on
+/// `paper-default`, 84-89 m at 12-13), its sailing between the wider circles is not in the
+/// rule, and P3 (a local method) keeps the radii it starts from. The caps are the same at every
+/// setting, so a looser setting searches the radii of a tighter one too. Measured on the 48
+/// points of `gamma-c` of `tests/tests/consistent_sweeps.rs`: looser points dearer by more
+/// than 0.5% than tighter ones 13 -> 3 of 192 pairs, most 2.9% -> 0.8%, the 48 plans 5.8 kJ
+/// cheaper in sum; at `paper-default`'s Γ_c = 13 no cap binds.
+pub const STANDOFF_CAPS: [f64; 1] = [100.0];
+
 /// A refined candidate hover plan and how it was made.
 #[derive(Debug, Clone)]
 pub struct Candidate {
@@ -95,7 +110,7 @@ struct Structure {
 
 /// What makes two refined candidates the same: hover target sets in order, USV under the UAV,
 /// held, radius, probed hover lengths.
-type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool);
+type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool, Option<u64>);
 
 impl Structure {
     fn label(&self, clustering: &Clustering, probed: bool) -> String {
@@ -363,32 +378,49 @@ pub fn candidates(
             Shape::Held => pr.held(),
             Shape::Near => pr.within(NEAR_ABOVE),
         };
-        let key = |pr: &super::plan::Prepared| -> CandidateKey {
-            (
-                pr.visiting_targets(),
-                pr.separation_used() > 0,
-                pr.is_held(),
-                pr.radius().map(f64::to_bits),
-                job.probed,
-            )
-        };
-        let key = key(&pr);
-        let pr = if job.probed {
-            match pr.probed(scenario, current, &o) {
-                Ok(pr) => pr,
-                Err(e) => {
-                    progress.advance(1);
-                    return vec![(key, Err(e))];
+        // The structure as it is, then under every stand-off cap that binds at a hover point.
+        let widest = pr.standoff().iter().copied().fold(0.0, f64::max);
+        let variants = std::iter::once(None).chain(
+            STANDOFF_CAPS
+                .iter()
+                .filter(|&&cap| cap < widest)
+                .map(|&cap| Some(cap)),
+        );
+        let variants: Vec<Option<f64>> = variants.collect();
+        let out = variants
+            .into_iter()
+            .map(|cap| {
+                let pr = match cap {
+                    Some(cap) => pr.clone().standoff_capped(cap),
+                    None => pr.clone(),
+                };
+                let key = (
+                    pr.visiting_targets(),
+                    pr.separation_used() > 0,
+                    pr.is_held(),
+                    pr.radius().map(f64::to_bits),
+                    job.probed,
+                    cap.map(f64::to_bits),
+                );
+                let pr = if job.probed {
+                    match pr.probed(scenario, current, &o) {
+                        Ok(pr) => pr,
+                        Err(e) => return (key, Err(e)),
+                    }
+                } else {
+                    pr
+                };
+                let held = pr.is_held();
+                let mut label = s.label(&family[s.clustering], job.probed);
+                if let Some(cap) = cap {
+                    label.push_str(&format!(", USV within {cap} m"));
                 }
-            }
-        } else {
-            pr
-        };
-        let held = pr.is_held();
-        let label = s.label(&family[s.clustering], job.probed);
-        let hover = finish(scenario, current, &o, pr);
+                let hover = finish(scenario, current, &o, pr);
+                (key, hover.map(|hover| Candidate { label, hover, held }))
+            })
+            .collect();
         progress.advance(1);
-        vec![(key, hover.map(|hover| Candidate { label, hover, held }))]
+        out
     });
     let refined: Refined = refined.into_iter().flatten().collect();
     let t3 = Instant::now();
