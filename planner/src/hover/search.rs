@@ -24,11 +24,14 @@
 //!    [`super::order_search`] above). Where fewer pass the probe, the rest are filled with clusterings
 //!    whose probe failed at the start and whose start is within [`SCREEN_MARGIN`] of the least
 //!    (P3 and P5 move the USV from where the probe saw it: measured on the horizontal array,
-//!    where no cluster's probe passed at Γ_c = 12 and clusters won at Γ_c = 13).
+//!    where no cluster's probe passed at Γ_c = 12 and clusters won at Γ_c = 13). Each
+//!    structure is refined as it is, and again with its stand-off radii capped at each of
+//!    [`STANDOFF_CAPS`] that binds at one of its hover points.
 //!
 //! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
-//! slots the probe adds at P3's solution, plans them in that order, skips or abandons each
-//! once it costs more than a cheaper complete plan, and keeps the cheapest. Every choice is a
+//! slots the probe adds at P3's solution, plans them in that order, skips each whose estimate
+//! is [`crate::mission::SKIP_ABOVE`] above a cheaper complete plan, abandons each once a lower
+//! bound on its energy exceeds that plan, and keeps the cheapest. Every choice is a
 //! function of the scenario alone (fixed seeds, fixed margins, results collected in order), so
 //! the plan does not depend on the number of threads.
 
