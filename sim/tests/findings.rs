@@ -98,9 +98,9 @@ fn the_rows_that_hold_on_the_means_alone_hold_again() {
             }
         }
     }
-    // Seven such rows were measured (README, "The paper's findings under four arrays").
+    // Eight such rows were measured (README, "The paper's findings under four arrays").
     assert!(
-        checked >= 7,
+        checked >= 8,
         "only {checked} rows of the full table checked"
     );
     assert!(
