@@ -958,6 +958,29 @@ mod tests {
     }
 
     #[test]
+    fn a_candidate_a_little_above_a_complete_plan_is_still_planned() {
+        // On k32 one hover per target plans first (43.53 kJ); the clusters' probed figure is
+        // above that, within SKIP_ABOVE, and their stages end below it: they are the kept plan.
+        let s = scenarios::builtin("k32").unwrap().scenario;
+        let m = plan(&s).unwrap();
+        let chosen = m.candidates.iter().find(|c| c.chosen).unwrap();
+        let figure = chosen.probed_kj.expect("the kept plan was probed");
+        let beaten = m
+            .candidates
+            .iter()
+            .filter(|c| !c.chosen)
+            .filter_map(|c| c.energy_kj)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            figure > beaten && figure <= beaten * (1.0 + SKIP_ABOVE),
+            "kept figure {figure} kJ, the other complete plans from {beaten} kJ: {:#?}",
+            m.candidates
+        );
+        assert!(chosen.energy_kj.unwrap() < beaten);
+        assert!(m.plan.hover_points.len() < s.targets.len(), "clusters win");
+    }
+
+    #[test]
     fn the_remaining_bound_is_below_what_the_plan_spends() {
         for name in ["paper-default", "wave3", "k32"] {
             let s = scenarios::builtin(name).unwrap().scenario;

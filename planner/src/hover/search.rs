@@ -523,6 +523,63 @@ mod tests {
     }
 
     #[test]
+    fn stand_off_caps_are_tried_where_they_bind_and_kept_through_p3() {
+        let mut s = scenarios::builtin("paper-default").unwrap().scenario;
+        let capped = |list: &[Candidate]| -> Vec<Candidate> {
+            list.iter()
+                .filter(|c| c.label.contains("USV within"))
+                .cloned()
+                .collect()
+        };
+        // At Γ_c = 13 the rule's radii are within the cap: nothing to try.
+        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+        assert!(capped(&list).is_empty());
+        // At Γ_c = 10 they sit at the link's reach, beyond it.
+        s.params.gamma_c = 10.0;
+        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+        let cap = STANDOFF_CAPS[0];
+        assert!(
+            list.iter()
+                .any(|c| c.hover.standoff.iter().any(|&r| r > cap)),
+            "the uncapped rule goes beyond {cap} m"
+        );
+        let capped = capped(&list);
+        assert!(!capped.is_empty());
+        for c in &capped {
+            let h = &c.hover;
+            assert!(
+                h.standoff.iter().all(|&r| r <= cap),
+                "{}: {:?}",
+                c.label,
+                h.standoff
+            );
+            // P3 keeps the USV's stage end points in the band around the capped radii (up to
+            // the link's reach at p_c, where the link holds at any stand-off).
+            let p = &s.params;
+            let d_c = models::thresholds::comm_distance(p, p.gamma_c, p.p_comm);
+            let comm_reach = models::thresholds::horizontal_reach(p, d_c).unwrap_or(0.0);
+            let band = crate::hover::refine::STANDOFF_BAND;
+            for (point, &r) in h.points.iter().zip(&h.standoff) {
+                for b in [point.usv_arrive, point.usv_leave] {
+                    let d = (b - point.position).norm();
+                    assert!(
+                        d >= r - band - 1e-6 && d <= (r + band).max(comm_reach) + 1e-6,
+                        "{}: USV {d} m from its hover point, radius {r}",
+                        c.label
+                    );
+                }
+            }
+            // The uncapped structure with the same label parks the USV farther.
+            let plain = c.label.replace(&format!(", USV within {cap} m"), "");
+            let uncapped = list.iter().find(|u| u.label == plain);
+            if let Some(u) = uncapped {
+                let widest = |h: &HoverPlan| h.standoff.iter().copied().fold(0.0, f64::max);
+                assert!(widest(&u.hover) > widest(h), "{plain}");
+            }
+        }
+    }
+
+    #[test]
     fn the_objective_never_increases_across_sca_iterations() {
         for name in ["paper-default", "wave-3", "k56"] {
             let (_, h) = plan(name);
