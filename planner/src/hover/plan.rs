@@ -49,7 +49,7 @@ pub struct Prepared {
     hold: bool,
     /// Keep each hover point within this distance (m) of its start.
     radius: Option<f64>,
-    /// Largest stand-off radius (m), below the link's reach.
+    /// Largest stand-off radius (m) the rule may choose ([`Prepared::standoff_capped`]).
     standoff_cap: Option<f64>,
     /// P3's warm start.
     warm: Option<Refined>,

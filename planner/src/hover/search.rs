@@ -76,9 +76,11 @@ pub const MAX_REFINED: usize = 3;
 /// `paper-default`, 84-89 m at 12-13), its sailing between the wider circles is not in the
 /// rule, and P3 (a local method) keeps the radii it starts from. The caps are the same at every
 /// setting, so a looser setting searches the radii of a tighter one too. Measured on the 48
-/// points of `gamma-c` of `tests/tests/consistent_sweeps.rs`: looser points dearer by more
-/// than 0.5% than tighter ones 13 -> 3 of 192 pairs, most 2.9% -> 0.8%, the 48 plans 5.8 kJ
-/// cheaper in sum; at `paper-default`'s Γ_c = 13 no cap binds.
+/// points of `gamma-c` of `tests/tests/consistent_sweeps.rs` (before the skip margin
+/// [`crate::mission::SKIP_ABOVE`]): looser points dearer by more than 0.5% than tighter ones
+/// 13 -> 2 of 192 pairs, most 2.9% -> 0.83%, the 48 plans 5.1 kJ cheaper in sum, in 24% more
+/// time; caps of 100 and 90 m left 3 pairs, 95 m 10, 90 m 4 (the count moves with any change,
+/// the local methods' spread). At `paper-default`'s Γ_c = 13 no cap binds.
 pub const STANDOFF_CAPS: [f64; 1] = [100.0];
 
 /// A refined candidate hover plan and how it was made.
@@ -112,7 +114,7 @@ struct Structure {
 }
 
 /// What makes two refined candidates the same: hover target sets in order, USV under the UAV,
-/// held, radius, probed hover lengths.
+/// held, radius, probed hover lengths, stand-off cap.
 type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool, Option<u64>);
 
 impl Structure {
