@@ -287,8 +287,9 @@ pub fn plan_with_progress(
     // P5 end below the estimate), so the skip is reported as an abandonment with its figure.
     let attempt = |i: usize, cap: Option<f64>| -> Attempt {
         // Under a cap: skipped when the figure is SKIP_ABOVE above it or a hover is hopeless.
+        let skip_j = cap.map_or(f64::INFINITY, |c| c * (1.0 + SKIP_ABOVE));
         let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
-            Some(cap_j) if figure_j >= cap_j * (1.0 + SKIP_ABOVE) => Some(PlanError::Abandoned {
+            Some(cap_j) if figure_j >= skip_j => Some(PlanError::Abandoned {
                 stage: 0,
                 energy_kj: figure_j / 1e3,
                 cap_kj: cap_j / 1e3,
@@ -305,12 +306,7 @@ pub fn plan_with_progress(
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
             // Complete unless a cap makes the rest moot.
-            known => probe(
-                i,
-                known.as_deref().unwrap_or(&[]),
-                cap.map_or(f64::INFINITY, |c| c * (1.0 + SKIP_ABOVE)),
-                cap.is_some(),
-            ),
+            known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, cap.is_some()),
         };
         let figure_j = figure(i, &x);
         if let Some(err) = verdict(figure_j, Some(&x)) {

@@ -131,7 +131,6 @@ impl<'a> Path<'a> {
 type Touched = Vec<usize>;
 
 /// The cheapest `NEIGHBOURS` predecessors and successors of every node.
-#[derive(Clone)]
 struct Candidates {
     pred: Vec<Vec<usize>>,
     succ: Vec<Vec<usize>>,
@@ -341,7 +340,7 @@ pub fn search(cost: &[Vec<f64>]) -> Vec<usize> {
     let per = kicks(n).div_ceil(STARTS);
     let cand = Candidates::new(cost);
     let mut rng = Rng(0x57A7 ^ n as u64);
-    let mut best = run_with(cost, nearest_neighbour(cost), per, cand.clone());
+    let mut best = run_with(cost, nearest_neighbour(cost), per, &cand);
     let mut best_cost = path_cost(cost, &best);
     for _ in 1..STARTS {
         let mut inner: Vec<usize> = (1..n - 1).collect();
@@ -351,7 +350,7 @@ pub fn search(cost: &[Vec<f64>]) -> Vec<usize> {
         let mut start = vec![0];
         start.extend(inner);
         start.push(n - 1);
-        let path = run_with(cost, start, per, cand.clone());
+        let path = run_with(cost, start, per, &cand);
         let c = path_cost(cost, &path);
         if c < best_cost {
             best = path;
@@ -372,10 +371,10 @@ pub fn search_from(cost: &[Vec<f64>], start: Vec<usize>) -> Vec<usize> {
 }
 
 fn run(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize) -> Vec<usize> {
-    run_with(cost, start, kicks, Candidates::new(cost))
+    run_with(cost, start, kicks, &Candidates::new(cost))
 }
 
-fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: Candidates) -> Vec<usize> {
+fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: &Candidates) -> Vec<usize> {
     let n = cost.len();
     if n <= 3 {
         return start;
@@ -383,7 +382,7 @@ fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: Candidates
     let mut path = Path::new(cost, start);
     let mut flag = vec![true; n];
     let mut dirty: Vec<usize> = (0..n).rev().collect();
-    descend(&mut path, &cand, &mut dirty, &mut flag);
+    descend(&mut path, cand, &mut dirty, &mut flag);
     let mut best = path.seq.clone();
     let mut best_cost = path.total();
     let inner = n - 2;
@@ -416,7 +415,7 @@ fn run_with(cost: &[Vec<f64>], start: Vec<usize>, kicks: usize, cand: Candidates
                 dirty.push(u);
             }
         }
-        descend(&mut path, &cand, &mut dirty, &mut flag);
+        descend(&mut path, cand, &mut dirty, &mut flag);
         let c = path.total();
         if c <= best_cost * (1.0 + 1e-12) {
             if c < best_cost {
@@ -496,7 +495,7 @@ mod tests {
             cand.window = None;
             let full = path_cost(
                 &cost,
-                &run_with(&cost, nearest_neighbour(&cost), kicks(n), cand),
+                &run_with(&cost, nearest_neighbour(&cost), kicks(n), &cand),
             );
             assert!(windowed <= 1.02 * full, "n {n}: {windowed} vs {full}");
         }

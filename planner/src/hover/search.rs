@@ -391,9 +391,7 @@ pub fn candidates(
                 .filter(|&&cap| cap < widest)
                 .map(|&cap| Some(cap)),
         );
-        let variants: Vec<Option<f64>> = variants.collect();
         let out = variants
-            .into_iter()
             .map(|cap| {
                 let pr = match cap {
                     Some(cap) => pr.clone().standoff_capped(cap),
