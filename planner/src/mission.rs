@@ -31,11 +31,13 @@ pub const UNCAPPED_BELOW: f64 = 0.002;
 
 /// Once a candidate has planned completely, another is skipped (its stages not planned) when
 /// its probed figure (P3's estimate plus the hover slots the P6 probe adds, or P3's estimate
-/// alone before the probe) is more than this fraction above that plan's energy. The figure is
-/// an estimate, not a bound: the stages end below it, by 1-3% for one hover per target on the
-/// 48 `gamma-c` points of `tests/tests/consistent_sweeps.rs` and by up to 4.7% for clusters
-/// (P7 moves their USV), so a candidate a little above may still plan cheaper. Its stages run
-/// under the cap, which abandons them by a lower bound (`remaining_bound`).
+/// alone before the probe) is more than this fraction above both that plan's energy and that
+/// plan's own figure. The figure is an estimate, not a bound: the stages end below it, by 1-3%
+/// for one hover per target on the 48 `gamma-c` points of `tests/tests/consistent_sweeps.rs`
+/// and by up to 4.7% for clusters (P7 moves their USV), so a candidate a little above may
+/// still plan cheaper; figures are compared with figures too, so that a candidate planned
+/// first whose stages gain less than another's does not hide it. Its stages run under the
+/// cap, which abandons them by a lower bound (`remaining_bound`).
 pub const SKIP_ABOVE: f64 = 0.03;
 
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
@@ -93,10 +95,10 @@ pub enum PlanError {
         cap_kj: f64,
     },
     /// A candidate with a hover that P6 alone meets at no length up to [`PROBE_MAX_EXTRA`]
-    /// more slots, skipped because another plan is complete.
+    /// more slots, skipped because another plan is complete at no more than its figure.
     #[error(
         "stage {stage} (hovering): P6 alone meets p_max at no hover length up to \
-         {PROBE_MAX_EXTRA} more slots; skipped, another plan is complete"
+         {PROBE_MAX_EXTRA} more slots; skipped, a complete plan costs no more than its estimate"
     )]
     Unpromising {
         /// Stage index.
@@ -217,10 +219,20 @@ pub fn plan_with_progress(
         list[i].hover.estimated_energy_j
             + x.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power()
     };
-    // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV), so such a
-    // candidate comes after the others and is dropped once another plan is complete.
+    // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV, and the hover
+    // is lengthened as a last resort), so such a candidate comes after the others, and once
+    // another plan is complete it is planned (under that plan's energy) only where its figure
+    // is below that energy. (Dropped whenever another plan was complete, such a candidate
+    // made a larger Z dearer than a smaller one: on horizontal layouts of the generator, at
+    // Z = 2 a hopeless one-per-target plan of 42.99 kJ lost to a complete 45.64 kJ one.)
     let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
+    // A probe the search made is complete and a function of the hover plan alone, so a probe
+    // resumed from it returns what a fresh one would, without solving again.
     let probe = |i: usize, known: &[Option<usize>], stop_j: f64, stop_at_hopeless: bool| {
+        let known = match &list[i].probe {
+            Some(full) if full.len() > known.len() => full.as_slice(),
+            _ => known,
+        };
         resume_probe(
             scenario,
             &scenario.current,
@@ -283,19 +295,22 @@ pub fn plan_with_progress(
     });
     // In that order until one plans completely; the rest then in parallel, each under the cap
     // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
-    // is more than SKIP_ABOVE above the cap is skipped. That is a heuristic, not a bound (P4 and
-    // P5 end below the estimate), so the skip is reported as an abandonment with its figure.
-    let attempt = |i: usize, cap: Option<f64>| -> Attempt {
-        // Under a cap: skipped when the figure is SKIP_ABOVE above it or a hover is hopeless.
-        let skip_j = cap.map_or(f64::INFINITY, |c| c * (1.0 + SKIP_ABOVE));
+    // is more than SKIP_ABOVE above the cap and above that plan's figure is skipped. That is a
+    // heuristic, not a bound (P4 and P5 end below the estimate), so the skip is reported as an
+    // abandonment with its figure.
+    let attempt = |i: usize, cap: Option<f64>, cap_figure: f64| -> Attempt {
+        // Under a cap: skipped when the figure is SKIP_ABOVE above it (and above the capping
+        // plan's figure), or at or above it with a hopeless hover.
+        let skip_j = cap.map_or(f64::INFINITY, |c| c.max(cap_figure) * (1.0 + SKIP_ABOVE));
         let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
             Some(cap_j) if figure_j >= skip_j => Some(PlanError::Abandoned {
                 stage: 0,
                 energy_kj: figure_j / 1e3,
                 cap_kj: cap_j / 1e3,
             }),
-            Some(_) => x
+            Some(cap_j) => x
                 .and_then(hopeless)
+                .filter(|_| figure_j >= cap_j)
                 .map(|stage| PlanError::Unpromising { stage }),
             None => None,
         };
@@ -306,7 +321,7 @@ pub fn plan_with_progress(
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
             // Complete unless a cap makes the rest moot.
-            known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, cap.is_some()),
+            known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, false),
         };
         let figure_j = figure(i, &x);
         if let Some(err) = verdict(figure_j, Some(&x)) {
@@ -333,6 +348,7 @@ pub fn plan_with_progress(
     let mut results: Vec<Option<Result<Mission, PlanError>>> = vec![None; list.len()];
     let mut figures: Vec<Option<f64>> = vec![None; list.len()];
     let mut cap: Option<f64> = None;
+    let mut cap_figure = 0.0;
     let mut next = 0;
     while next < order.len() && cap.is_none() {
         progress.phase(
@@ -343,9 +359,10 @@ pub fn plan_with_progress(
             ),
             stage_count(order[next]),
         );
-        let (f, r) = attempt(order[next], None);
+        let (f, r) = attempt(order[next], None, 0.0);
         if let Ok(m) = &r {
             cap = Some(m.plan.energy_kj.total * 1e3);
+            cap_figure = f.unwrap_or(0.0);
         }
         results[order[next]] = Some(r);
         figures[order[next]] = f;
@@ -357,7 +374,7 @@ pub fn plan_with_progress(
     );
     let rest: Vec<(usize, Attempt)> = order[next..]
         .par_iter()
-        .map(|&i| (i, attempt(i, cap)))
+        .map(|&i| (i, attempt(i, cap, cap_figure)))
         .collect();
     for (i, (f, r)) in rest {
         results[i] = Some(r);

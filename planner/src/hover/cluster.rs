@@ -168,8 +168,13 @@ fn family_counts(k: usize) -> Vec<usize> {
 /// partitions only, in that order.
 ///
 /// Every member is a function of the targets, `E` and `c` and is kept only by the reach: under a
-/// tighter requirement (a smaller `Z`, a shorter sensing reach) the family is a subset of this
-/// one, so the search of a looser setting contains every start of a tighter one.
+/// smaller `Z` the family is a subset of this one. Under a shorter sensing reach it mostly is:
+/// the member of an `(E, c)` is its least-spread restart that covers, and a shorter reach can
+/// leave another restart that covers (measured on `paper-default`: 2 of the 36 members at
+/// Z = 6, Γ_s = 5 dB are not in the family at Z = 8, Γ_s = 3 dB). Keeping every restart that a
+/// tighter reach would choose (the covering restarts on the front of spread and
+/// `max slant · n^(1/4)`) made the horizontal `z-gamma-s` lines less consistent, not more (the
+/// search refines the best few by screen, and more members change which), so it is not done.
 pub fn family(
     params: &Params,
     targets: &[Vector2<f64>],
@@ -195,6 +200,73 @@ pub fn family(
         }
     }
     keep(one_per_target(targets), &mut out);
+    out
+}
+
+/// `clustering` with its single-target clusters kept and the targets of its other clusters
+/// clustered again: [`cluster_with_capacity`] on those targets for every count from one below
+/// to one above its number of clusters of several targets and every capacity from the least
+/// that fits to `capacity` (at most Z), where it covers. Distinct partitions other than `clustering`'s, in that
+/// order. (A neighbourhood of the search, [`super::search`]: the family clusters every target
+/// at once, so a target served alone moves every other cluster of its member.)
+pub fn redrawn(
+    params: &Params,
+    targets: &[Vector2<f64>],
+    clustering: &Clustering,
+    capacity: usize,
+    options: &ClusterOptions,
+) -> Vec<Clustering> {
+    let top = capacity.min(params.z_max).max(1);
+    let key = |c: &Clustering| {
+        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
+        key.sort();
+        key
+    };
+    let (alone, several): (Vec<&Cluster>, Vec<&Cluster>) = clustering
+        .clusters
+        .iter()
+        .partition(|c| c.targets.len() == 1);
+    let members: Vec<usize> = several
+        .iter()
+        .flat_map(|c| c.targets.iter().copied())
+        .collect();
+    if members.is_empty() {
+        return Vec::new();
+    }
+    let points: Vec<Vector2<f64>> = members.iter().map(|&k| targets[k]).collect();
+    let m = several.len();
+    let mut seen = vec![key(clustering)];
+    let mut out = Vec::new();
+    for e in m.saturating_sub(1).max(1)..=(m + 1).min(members.len()) {
+        for capacity in members.len().div_ceil(e)..=top {
+            let Some(c) = cluster_with_capacity(params, &points, e, capacity, options) else {
+                continue;
+            };
+            let clusters: Vec<Cluster> = c
+                .clusters
+                .iter()
+                .map(|x| {
+                    let mut targets: Vec<usize> = x.targets.iter().map(|&i| members[i]).collect();
+                    targets.sort_unstable();
+                    Cluster {
+                        centroid: x.centroid,
+                        targets,
+                    }
+                })
+                .chain(alone.iter().map(|&x| x.clone()))
+                .collect();
+            let next = Clustering {
+                clusters,
+                initial_count: clustering.initial_count,
+                spread: c.spread,
+            };
+            let k = key(&next);
+            if !seen.contains(&k) {
+                seen.push(k);
+                out.push(next);
+            }
+        }
+    }
     out
 }
 

@@ -193,6 +193,11 @@ impl Prepared {
         &self.ord.sequence
     }
 
+    /// The clustering it was prepared from.
+    pub fn into_clustering(self) -> Clustering {
+        self.clustering
+    }
+
     /// The target sets of the hover points in visiting order.
     pub fn visiting_targets(&self) -> Vec<Vec<usize>> {
         self.visiting
@@ -330,9 +335,11 @@ pub fn order_of(
 }
 
 /// Sets up P3's start for a clustering in the order `ord` (of its centroids, from
-/// [`order_of`]): where `separate` and the targets allow it, the UAV hovers at least
-/// [`super::refine::SEPARATION`] from each target with the USV under it; otherwise the USV
-/// keeps a stand-off radius (see `standoff`). `t0` and `t1` are when the clustering and the
+/// [`order_of`]): where `separate` and the reach allow it, each hover point of a single target
+/// starts at least [`super::refine::SEPARATION`] from its target with the USV under the UAV
+/// (a cluster's points stay at their centroids: measured on horizontal `paper-default`, a
+/// 3-target cluster separated too parks the USV under the UAV and plans 45.8 kJ where its
+/// centroid start plans 36.7); otherwise the USV keeps a stand-off radius (see `standoff`). `t0` and `t1` are when the clustering and the
 /// order started (for the timings).
 pub fn prepare_ordered(
     scenario: &Scenario,
@@ -367,7 +374,7 @@ pub fn prepare_ordered(
             .copied()
             .unwrap_or(scenario.end);
         let reach = super::cluster::reach(p, c.targets.len()).unwrap_or(0.0);
-        let candidates = if separate {
+        let candidates = if separate && c.targets.len() == 1 {
             separations_for(reach)
         } else {
             Vec::new()

@@ -1,7 +1,7 @@
 //! The proposed method's search over hover plans (Section III). A hover plan is a partition of
 //! the targets into hover points (each within Z targets and within the sensing reach of its
-//! point), their visiting order, each point's freedom in P3 (held at its start, or within
-//! [`NEAR_ABOVE`] m of it) and whether P3 plans the hover lengths that P6 needs
+//! point), their visiting order, each point's freedom in P3 (held at its start, within
+//! [`NEAR_ABOVE`] m of it, or free) and whether P3 plans the hover lengths that P6 needs
 //! ([`super::plan::Prepared::probed`]). Algorithm 1 fixes the partition from its least
 //! covering `E_in`; which partition is cheapest depends on the scenario and the array (under
 //! SPEC.md's model a big cluster needs a long hover: the sensing SNR falls as `d⁴`, the targets
@@ -9,9 +9,9 @@
 //! section 7), so the search looks at all of them:
 //!
 //! 1. **Family.** Every clustering of [`super::cluster::family`]: Algorithm 1 at every cluster
-//!    count `E` and every capacity up to Z, and one hover point per target. A tighter
-//!    requirement (a smaller Z, a shorter reach) gives a subset of the family, so every start of
-//!    a tighter setting is also a start of a looser one.
+//!    count `E` and every capacity up to Z, and one hover point per target. A smaller Z gives
+//!    a subset of the family; a shorter reach mostly does too (it can keep another restart of
+//!    a count and capacity, see [`super::cluster::family`]).
 //! 2. **Screen.** Each clustering in a quick Bi-TSPN order ([`super::order::OrderOptions::quick`]),
 //!    held at its centroids, at P3's starting point with golden-section timed legs
 //!    ([`super::plan::start_plan`]); those within [`START_MARGIN`] of the least start get the
@@ -27,13 +27,26 @@
 //!    where no cluster's probe passed at Γ_c = 12 and clusters won at Γ_c = 13). Each
 //!    structure is refined as it is, and again with its stand-off radii capped at each of
 //!    [`STANDOFF_CAPS`] that binds at one of its hover points.
+//! 4. **Aside.** Where a held clustering competes (its figure, P3's estimate plus the slots
+//!    the P6 probe adds, within [`FREE_MARGIN`] of the least complete figure of step 3), the
+//!    competing clusterings, the clusterings step 3 refines under every smaller Z, and for each
+//!    of those the [`REDRAWN`] of least rough energy among its redrawn neighbours (its single
+//!    targets kept, the rest clustered again: [`super::cluster::redrawn`]) are refined by P3
+//!    free, each single target's point started aside from its target with the USV under the
+//!    UAV. Measured on horizontal `paper-default`: 37.15 -> 36.72 kJ (six hover points, three
+//!    of them sensing a single target from 90-118 m aside: the plan 57b64a6's planner found
+//!    at Z = 6, Γ_s = 5 dB); the horizontal `z-gamma-s` lines of the generator's layouts
+//!    2 and 3 from 125 and 66 looser-dearer pairs (above 0.5%) to 3 and 2. Under the vertical
+//!    array a held cluster competes on `k32` alone of the built-ins (whose clusters win; its
+//!    plan is unchanged) and at Γ_c = 10 on `paper-default`'s layouts; elsewhere the step costs
+//!    only the probes of step 3's candidates, which the mission reuses.
 //!
 //! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
 //! slots the probe adds at P3's solution, plans them in that order, skips each whose estimate
-//! is [`crate::mission::SKIP_ABOVE`] above a cheaper complete plan, abandons each once a lower
-//! bound on its energy exceeds that plan, and keeps the cheapest. Every choice is a
-//! function of the scenario alone (fixed seeds, fixed margins, results collected in order), so
-//! the plan does not depend on the number of threads.
+//! is [`crate::mission::SKIP_ABOVE`] above a cheaper complete plan (and above that plan's own
+//! estimate), abandons each once a lower bound on its energy exceeds that plan, and keeps the
+//! cheapest. Every choice is a function of the scenario alone (fixed seeds, fixed margins,
+//! results collected in order), so the plan does not depend on the number of threads.
 
 use super::cluster::{Clustering, family};
 use super::order::Order;
@@ -83,6 +96,17 @@ pub const MAX_REFINED: usize = 3;
 /// the local methods' spread). At `paper-default`'s Γ_c = 13 no cap binds.
 pub const STANDOFF_CAPS: [f64; 1] = [100.0];
 
+/// A clustering of several targets per point whose held figure is within this fraction of the
+/// least competes, and step 4 runs ([`aside_clusterings`]). At `paper-default` the held
+/// clusters' figures are 3.5-4.6% above the one-per-target plans' under the vertical array,
+/// and 0-2% under the horizontal one.
+pub const FREE_MARGIN: f64 = 0.03;
+
+/// Redrawn neighbours of each clustering refined free in step 4 (by rough energy,
+/// [`super::plan::Prepared::rough_energy`]: on horizontal `paper-default` the redrawn
+/// partition that wins, 36.72 kJ, is the second of 26 by it).
+pub const REDRAWN: usize = 2;
+
 /// A refined candidate hover plan and how it was made.
 #[derive(Debug, Clone)]
 pub struct Candidate {
@@ -92,6 +116,9 @@ pub struct Candidate {
     pub hover: HoverPlan,
     /// Whether its hover points were held at their starts.
     pub held: bool,
+    /// The slots the P6 probe adds to each hover ([`super::probe::probe_extra_slots`], in
+    /// full), where the search probed it.
+    pub probe: Option<Vec<Option<usize>>>,
 }
 
 /// How a structure's hover points may move in P3.
@@ -101,10 +128,13 @@ enum Shape {
     Held,
     /// Within [`NEAR_ABOVE`] of their starts.
     Near,
+    /// Freely, each single target's point started away from its target with the USV under
+    /// the UAV ([`super::plan::prepare_ordered`]'s `separate`).
+    Free,
 }
 
-/// One structure of the search: a clustering of the family, an order weight, the starts and
-/// the shape.
+/// One structure of the search: a clustering of the family (or of step 4's), an order weight,
+/// the starts and the shape.
 #[derive(Debug, Clone, Copy)]
 struct Structure {
     clustering: usize,
@@ -140,6 +170,7 @@ impl Structure {
             (Shape::Held, true) => "above every target (held)".to_string(),
             (Shape::Held, false) => "at the centroids (held)".to_string(),
             (Shape::Near, _) => format!("within {NEAR_ABOVE} m of every target"),
+            (Shape::Free, _) => "free, single targets sensed aside".to_string(),
         };
         let lengths = if probed {
             ", P3 with P6's hover lengths"
@@ -195,6 +226,274 @@ fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
         job(s(1.0, Shape::Near), true),
         job(s(0.0, Shape::Near), true),
     ]
+}
+
+/// The clusterings of several targets per point that step 3 refines when every cluster has
+/// at most `level` targets (the search of that Z): up to [`MAX_REFINED`] by screen within
+/// [`SCREEN_MARGIN`] of the least, filled where fewer pass with clusterings whose probe
+/// failed at the start (P3 then moves the USV, and P5 moves it again) by their start within
+/// [`SCREEN_MARGIN`] of the least start.
+fn refined_at(
+    family: &[Clustering],
+    screens: &[Option<f64>],
+    starts: &[Option<HoverPlan>],
+    level: usize,
+) -> Vec<usize> {
+    let singles = family.len() - 1;
+    let at = |i: usize| family[i].clusters.iter().all(|c| c.targets.len() <= level);
+    let mut ranked: Vec<(usize, f64)> = (0..family.len())
+        .filter(|&i| at(i))
+        .filter_map(|i| screens[i].map(|s| (i, s)))
+        .collect();
+    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
+    let least_start = (0..family.len())
+        .filter(|&i| at(i))
+        .filter_map(|i| starts[i].as_ref().map(|h| h.estimated_energy_j))
+        .fold(f64::INFINITY, f64::min);
+    let mut chosen: Vec<usize> = ranked
+        .iter()
+        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
+        .map(|r| r.0)
+        .take(MAX_REFINED)
+        .collect();
+    let mut unprobed: Vec<(usize, f64)> = (0..singles)
+        .filter(|&i| at(i) && screens[i].is_none())
+        .filter_map(|i| starts[i].as_ref().map(|h| (i, h.estimated_energy_j)))
+        .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
+        .collect();
+    unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let room = MAX_REFINED.saturating_sub(chosen.len());
+    chosen.extend(unprobed.iter().take(room).map(|r| r.0));
+    chosen
+}
+
+/// What step 3 and step 4 refine: per job, its candidates (the structure as it is, then under
+/// every binding stand-off cap) with their keys.
+type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
+
+/// Refines `jobs` by P3 (module documentation, step 3), longest first (a job's work grows with
+/// its hover points, and twice with the probe) so that no thread is left with a long job at
+/// the end; results in job order. A job's Bi-TSPN order is taken from `orders` (clustering,
+/// order) where there, else computed in full.
+#[allow(clippy::too_many_arguments)]
+fn refine_jobs(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+    pool: &[Clustering],
+    jobs: &[Job],
+    orders: &[(usize, Order)],
+    t0: Instant,
+    t1: Instant,
+    progress: &dyn Progress,
+) -> Vec<Refined> {
+    let work = |j: &Job| {
+        let points = pool[j.structure.clustering].clusters.len();
+        points * if j.probed { 2 } else { 1 }
+    };
+    let mut priority: Vec<usize> = (0..jobs.len()).collect();
+    priority.sort_by_key(|&i| std::cmp::Reverse(work(&jobs[i])));
+    crate::queue::in_priority_order(jobs.to_vec(), &priority, |job| {
+        let s = job.structure;
+        let o = s.options(options);
+        let known = orders
+            .iter()
+            .find(|(i, _)| *i == s.clustering)
+            .filter(|_| s.usv_weight == options.order.usv_weight);
+        let ord = match known {
+            Some((_, ord)) => ord.clone(),
+            None => order_of(scenario, current, &o, &pool[s.clustering]),
+        };
+        let pr = prepare_ordered(
+            scenario,
+            current,
+            &o,
+            pool[s.clustering].clone(),
+            ord,
+            s.shape == Shape::Free,
+            t0,
+            t1,
+        );
+        let pr = match s.shape {
+            Shape::Held => pr.held(),
+            Shape::Near => pr.within(NEAR_ABOVE),
+            Shape::Free => pr,
+        };
+        // The structure as it is, then under every stand-off cap that binds at a hover point.
+        let widest = pr.standoff().iter().copied().fold(0.0, f64::max);
+        let variants = std::iter::once(None).chain(
+            STANDOFF_CAPS
+                .iter()
+                .filter(|&&cap| cap < widest)
+                .map(|&cap| Some(cap)),
+        );
+        let out = variants
+            .map(|cap| {
+                let pr = match cap {
+                    Some(cap) => pr.clone().standoff_capped(cap),
+                    None => pr.clone(),
+                };
+                let key = (
+                    pr.visiting_targets(),
+                    pr.separation_used() > 0,
+                    pr.is_held(),
+                    pr.radius().map(f64::to_bits),
+                    job.probed,
+                    cap.map(f64::to_bits),
+                );
+                let pr = if job.probed {
+                    match pr.probed(scenario, current, &o) {
+                        Ok(pr) => pr,
+                        Err(e) => return (key, Err(e)),
+                    }
+                } else {
+                    pr
+                };
+                let held = pr.is_held();
+                let mut label = s.label(&pool[s.clustering], job.probed);
+                if let Some(cap) = cap {
+                    label.push_str(&format!(", USV within {cap} m"));
+                }
+                let hover = finish(scenario, current, &o, pr);
+                (
+                    key,
+                    hover.map(|hover| Candidate {
+                        label,
+                        hover,
+                        held,
+                        probe: None,
+                    }),
+                )
+            })
+            .collect();
+        progress.advance(1);
+        out
+    })
+}
+
+/// Step 4 of the module documentation: the clusterings to refine free with their single
+/// targets sensed aside. Every candidate of step 3 is probed in full (the probe is kept with
+/// it, for [`crate::mission::plan`]); a clustering of several targets per point competes when
+/// one of its held candidates' figure (P3's estimate plus the hover slots the probe adds) is
+/// within [`FREE_MARGIN`] of the least complete figure whose every hover P6 meets. The
+/// competing clusterings (up to [`MAX_REFINED`], least figure first) each come with the
+/// [`REDRAWN`] of least rough energy among their redrawn neighbours
+/// ([`super::cluster::redrawn`]), distinct partitions only.
+fn aside_clusterings(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+    pool: &[Clustering],
+    jobs: &[Job],
+    refined: &mut [Refined],
+    tighter: &[usize],
+    progress: &dyn Progress,
+) -> Vec<Clustering> {
+    let p = &scenario.params;
+    let k = scenario.targets.len();
+    let count = refined.iter().flatten().filter(|(_, r)| r.is_ok()).count();
+    progress.phase("P6 probes of the held and near candidates", count);
+    refined.par_iter_mut().flatten().for_each(|(_, r)| {
+        if let Ok(c) = r {
+            c.probe = Some(probe_extra_slots(
+                scenario,
+                current,
+                &c.hover,
+                f64::INFINITY,
+                false,
+            ));
+            progress.advance(1);
+        }
+    });
+    let figure = |c: &Candidate| {
+        let x = c.probe.as_deref().unwrap_or(&[]);
+        let found: usize = x.iter().flatten().sum();
+        (
+            c.hover.estimated_energy_j + found as f64 * p.slot * p.hover_power(),
+            x.iter().all(Option::is_some),
+        )
+    };
+    let least = refined
+        .iter()
+        .flatten()
+        .filter_map(|(_, r)| r.as_ref().ok())
+        .map(figure)
+        .filter(|f| f.1)
+        .map(|f| f.0)
+        .fold(f64::INFINITY, f64::min);
+    let mut competing: Vec<(usize, f64)> = (0..jobs.len())
+        .filter(|&j| {
+            let job = &jobs[j];
+            job.structure.shape == Shape::Held
+                && !job.probed
+                && pool[job.structure.clustering].clusters.len() < k
+        })
+        .flat_map(|j| {
+            refined[j]
+                .iter()
+                .filter_map(|(_, r)| r.as_ref().ok())
+                .map(move |c| (jobs[j].structure.clustering, figure(c).0))
+        })
+        .filter(|f| f.1 < least * (1.0 + FREE_MARGIN))
+        .collect();
+    competing.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let mut chosen: Vec<usize> = Vec::new();
+    for (i, _) in competing {
+        if !chosen.contains(&i) && chosen.len() < MAX_REFINED {
+            chosen.push(i);
+        }
+    }
+    if chosen.is_empty() {
+        return Vec::new();
+    }
+    for &i in tighter {
+        if !chosen.contains(&i) {
+            chosen.push(i);
+        }
+    }
+    let largest = |i: usize| {
+        pool[i]
+            .clusters
+            .iter()
+            .map(|c| c.targets.len())
+            .max()
+            .unwrap_or(0)
+    };
+    let key = |c: &Clustering| {
+        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
+        key.sort();
+        key
+    };
+    let mut out: Vec<Clustering> = chosen.iter().map(|&i| pool[i].clone()).collect();
+    let t = Instant::now();
+    for &i in &chosen {
+        let mut near: Vec<(f64, Clustering)> =
+            super::cluster::redrawn(p, &scenario.targets, &pool[i], largest(i), &options.cluster)
+                .into_par_iter()
+                .with_max_len(1)
+                .map(|c| {
+                    let mut o = *options;
+                    o.order.bound = false;
+                    o.order.quick = true;
+                    let ord = order_of(scenario, current, &o, &c);
+                    let pr = prepare_ordered(scenario, current, &o, c, ord, true, t, t);
+                    (pr.rough_energy(p), pr.into_clustering())
+                })
+                .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut taken = 0;
+        for (_, c) in near {
+            if taken == REDRAWN {
+                break;
+            }
+            if !out.iter().any(|x| key(x) == key(&c)) {
+                out.push(c);
+                taken += 1;
+            }
+        }
+    }
+    out
 }
 
 /// The candidates of the proposed method (see the module documentation), P3 refined, in
@@ -307,31 +606,9 @@ pub fn candidates(
             (!hopeless).then(|| start.estimated_energy_j + found as f64 * p.slot * p.hover_power())
         })
         .collect();
-    // Step 4: the clusterings to refine, by screen; one target per hover point always.
-    let mut ranked: Vec<(usize, f64)> = screens
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| s.map(|s| (i, s)))
-        .collect();
-    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
+    // Step 3: the clusterings to refine, by screen; one target per hover point always.
     let singles = family.len() - 1;
-    let mut chosen: Vec<usize> = ranked
-        .iter()
-        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
-        .map(|r| r.0)
-        .take(MAX_REFINED)
-        .collect();
-    // Clusterings whose probe fails at the start (P3 then moves the USV, and P5 moves it
-    // again), by their start, where fewer pass.
-    let mut unprobed: Vec<(usize, f64)> = (0..singles)
-        .filter(|&i| screens[i].is_none())
-        .filter_map(|i| starts[i].as_ref().map(|h| (i, h.estimated_energy_j)))
-        .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
-        .collect();
-    unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let room = MAX_REFINED.saturating_sub(chosen.len());
-    chosen.extend(unprobed.iter().take(room).map(|r| r.0));
+    let mut chosen = refined_at(&family, &screens, &starts, p.z_max);
     chosen.insert(0, singles);
     // The refined clusterings' Bi-TSPN orders in full (Held-Karp up to 16 hover points).
     let full: Vec<Order> = chosen
@@ -350,82 +627,63 @@ pub fn candidates(
             jobs_for(i, singles, scenario.planner.probed_hover_lengths)
         })
         .collect();
-    // Longest first (a job's work grows with its hover points, and twice with the probe), so
-    // that no thread is left with a long job at the end; results come back in job order.
-    let work = |j: &Job| {
-        let points = family[j.structure.clustering].clusters.len();
-        points * if j.probed { 2 } else { 1 }
-    };
-    let mut priority: Vec<usize> = (0..jobs.len()).collect();
-    priority.sort_by_key(|&i| std::cmp::Reverse(work(&jobs[i])));
+    let orders: Vec<(usize, Order)> = chosen.iter().copied().zip(full).collect();
     progress.phase("P3 refinement of the candidates", jobs.len());
-    type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
-    let refined: Vec<Refined> = crate::queue::in_priority_order(jobs, &priority, |job| {
-        let s = job.structure;
-        let o = s.options(options);
-        let ord = if s.usv_weight == bi.order.usv_weight {
-            let at = chosen.iter().position(|&i| i == s.clustering);
-            full[at.expect("jobs are of chosen clusterings")].clone()
-        } else {
-            order_of(scenario, current, &o, &family[s.clustering])
-        };
-        let pr = prepare_ordered(
-            scenario,
-            current,
-            &o,
-            family[s.clustering].clone(),
-            ord,
-            false,
-            t0,
-            t1,
+    let mut pool = family;
+    let mut refined = refine_jobs(
+        scenario, current, options, &pool, &jobs, &orders, t0, t1, progress,
+    );
+    // Step 4: where clusters compete, free structures with single targets sensed aside.
+    // The clusterings step 3 refines under every tighter Z, for step 4.
+    let mut tighter: Vec<usize> = Vec::new();
+    for level in (2..p.z_max).rev() {
+        for i in refined_at(&pool, &screens, &starts, level) {
+            if !tighter.contains(&i) {
+                tighter.push(i);
+            }
+        }
+    }
+    let aside = aside_clusterings(
+        scenario,
+        current,
+        options,
+        &pool,
+        &jobs,
+        &mut refined,
+        &tighter,
+        progress,
+    );
+    let first_aside = pool.len();
+    pool.extend(aside);
+    let aside_jobs: Vec<Job> = (first_aside..pool.len())
+        .map(|i| Job {
+            structure: Structure {
+                clustering: i,
+                usv_weight: 1.0,
+                shape: Shape::Free,
+            },
+            probed: false,
+        })
+        .collect();
+    if !aside_jobs.is_empty() {
+        progress.phase(
+            "P3 refinement of free structures, single targets sensed aside",
+            aside_jobs.len(),
         );
-        let pr = match s.shape {
-            Shape::Held => pr.held(),
-            Shape::Near => pr.within(NEAR_ABOVE),
-        };
-        // The structure as it is, then under every stand-off cap that binds at a hover point.
-        let widest = pr.standoff().iter().copied().fold(0.0, f64::max);
-        let variants = std::iter::once(None).chain(
-            STANDOFF_CAPS
-                .iter()
-                .filter(|&&cap| cap < widest)
-                .map(|&cap| Some(cap)),
-        );
-        let out = variants
-            .map(|cap| {
-                let pr = match cap {
-                    Some(cap) => pr.clone().standoff_capped(cap),
-                    None => pr.clone(),
-                };
-                let key = (
-                    pr.visiting_targets(),
-                    pr.separation_used() > 0,
-                    pr.is_held(),
-                    pr.radius().map(f64::to_bits),
-                    job.probed,
-                    cap.map(f64::to_bits),
-                );
-                let pr = if job.probed {
-                    match pr.probed(scenario, current, &o) {
-                        Ok(pr) => pr,
-                        Err(e) => return (key, Err(e)),
-                    }
-                } else {
-                    pr
-                };
-                let held = pr.is_held();
-                let mut label = s.label(&family[s.clustering], job.probed);
-                if let Some(cap) = cap {
-                    label.push_str(&format!(", USV within {cap} m"));
-                }
-                let hover = finish(scenario, current, &o, pr);
-                (key, hover.map(|hover| Candidate { label, hover, held }))
-            })
-            .collect();
-        progress.advance(1);
-        out
-    });
-    let refined: Refined = refined.into_iter().flatten().collect();
+    }
+    let refined_aside = refine_jobs(
+        scenario,
+        current,
+        options,
+        &pool,
+        &aside_jobs,
+        &[],
+        t0,
+        t1,
+        progress,
+    );
+    let refined: Vec<(CandidateKey, Result<Candidate, RefineError>)> =
+        refined.into_iter().chain(refined_aside).flatten().collect();
     let t3 = Instant::now();
     let mut seen: Vec<CandidateKey> = Vec::new();
     let mut out = Vec::new();
