@@ -993,6 +993,59 @@ mod tests {
         assert!(m.plan.hover_points.len() < s.targets.len(), "clusters win");
     }
 
+    /// `paper-default` with the horizontal array, its targets redrawn with `seed`, and `z_max`
+    /// and Γ_s (dB) set.
+    fn horizontal(seed: u64, z_max: usize, gamma_s_db: f64) -> Scenario {
+        let def = scenarios::builtin("paper-default").unwrap();
+        let mut s = def.scenario;
+        s.params.array = models::params::ArrayGeometry::Horizontal;
+        s.params.z_max = z_max;
+        s.params.gamma_s_db = gamma_s_db;
+        s.targets = def.layout.with_seed(seed).generate();
+        s
+    }
+
+    #[test]
+    fn horizontal_paper_default_senses_single_targets_aside() {
+        // Step 4 of the search: the kept plan is free, its single targets sensed from 55 m
+        // aside or more with the USV closer to the UAV than to the target (37.15 kJ without).
+        let s = horizontal(1, 8, 3.0);
+        let m = plan(&s).unwrap();
+        let e = crate::verify::verify(&s, &m.plan).energy_kj.total;
+        assert!(e < 36.8, "{e} kJ: {:#?}", m.candidates);
+        let chosen = m.candidates.iter().find(|c| c.chosen).unwrap();
+        assert!(chosen.label.contains("sensed aside"), "{}", chosen.label);
+        let aside = m
+            .hover
+            .points
+            .iter()
+            .filter(|h| h.targets.len() == 1)
+            .filter(|h| {
+                let to_target = (h.position - s.targets[h.targets[0]]).norm();
+                to_target >= crate::hover::refine::SEPARATION.0
+                    && (h.position - h.usv_arrive).norm() < to_target
+            })
+            .count();
+        assert!(aside >= 2, "{:#?}", m.hover.points);
+    }
+
+    #[test]
+    fn a_hopeless_candidate_below_a_complete_plan_is_planned() {
+        // Horizontal layout 2 at Γ_s = 1 dB: the one-per-target plan has a hover that P6 alone
+        // meets at no length, and P5 plans it at 42.99 kJ (the plan at Z = 1). At Z = 2 a pair
+        // clustering plans first at 45.64 kJ; the one-per-target candidate, dropped as
+        // hopeless once a plan was complete, made Z = 2 dearer than Z = 1.
+        let single = plan(&horizontal(2, 1, 1.0)).unwrap();
+        let pairs = plan(&horizontal(2, 2, 1.0)).unwrap();
+        assert!(
+            pairs.plan.energy_kj.total <= single.plan.energy_kj.total * (1.0 + 1e-9),
+            "Z = 2: {} kJ, Z = 1: {} kJ: {:#?}",
+            pairs.plan.energy_kj.total,
+            single.plan.energy_kj.total,
+            pairs.candidates
+        );
+    }
+
     #[test]
     fn the_remaining_bound_is_below_what_the_plan_spends() {
         for name in ["paper-default", "wave3", "k32"] {

@@ -569,4 +569,42 @@ mod tests {
         );
         assert!(tight.clusters.len() >= loose.clusters.len());
     }
+
+    #[test]
+    fn redrawn_neighbours_keep_the_single_targets_and_cover_the_rest() {
+        let p = calibrated();
+        let targets: Vec<_> = (0..15)
+            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
+            .collect();
+        let family = family(&p, &targets, &ClusterOptions::default());
+        let key = |c: &Clustering| {
+            let mut k: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
+            k.sort();
+            k
+        };
+        let mut tried = 0;
+        for base in family.iter().filter(|c| {
+            let alone = c.clusters.iter().filter(|x| x.targets.len() == 1).count();
+            alone > 0 && alone < c.clusters.len()
+        }) {
+            let several = base.clusters.iter().filter(|x| x.targets.len() > 1).count();
+            let largest = base.clusters.iter().map(|x| x.targets.len()).max().unwrap();
+            let near = redrawn(&p, &targets, base, largest, &ClusterOptions::default());
+            let mut seen = vec![key(base)];
+            for c in &near {
+                check(&p, &targets, c);
+                for x in base.clusters.iter().filter(|x| x.targets.len() == 1) {
+                    assert!(c.clusters.contains(x), "single target {:?} kept", x.targets);
+                }
+                let alone = base.clusters.len() - several;
+                let redrawn_count = c.clusters.len() - alone;
+                assert!(redrawn_count >= 1 && redrawn_count <= several + 1);
+                assert!(c.clusters.iter().all(|x| x.targets.len() <= largest));
+                assert!(!seen.contains(&key(c)), "distinct, and not the base");
+                seen.push(key(c));
+                tried += 1;
+            }
+        }
+        assert!(tried > 0);
+    }
 }

@@ -34,7 +34,7 @@
 //!    targets kept, the rest clustered again: [`super::cluster::redrawn`]) are refined by P3
 //!    free, each single target's point started aside from its target with the USV under the
 //!    UAV. Measured on horizontal `paper-default`: 37.15 -> 36.72 kJ (six hover points, three
-//!    of them sensing a single target from 90-118 m aside: the plan 57b64a6's planner found
+//!    of them sensing a single target from 90-133 m aside, like the plan 57b64a6's planner found
 //!    at Z = 6, Γ_s = 5 dB); the horizontal `z-gamma-s` lines of the generator's layouts
 //!    2 and 3 from 125 and 66 looser-dearer pairs (above 0.5%) to 3 and 2. Under the vertical
 //!    array a held cluster competes on `k32` alone of the built-ins (whose clusters win; its
