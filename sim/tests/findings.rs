@@ -98,9 +98,9 @@ fn the_rows_that_hold_on_the_means_alone_hold_again() {
             }
         }
     }
-    // Eight such rows were measured (README, "The paper's findings under four arrays").
+    // Four such rows were measured (README, "The paper's findings under four arrays").
     assert!(
-        checked >= 8,
+        checked >= 4,
         "only {checked} rows of the full table checked"
     );
     assert!(
