@@ -320,7 +320,8 @@ pub fn plan_with_progress(
         }
         let x = match probed[i].clone() {
             Some(x) if complete(i, &x) => x,
-            // Complete unless a cap makes the rest moot.
+            // Complete unless the figure reaches the skip threshold first (a hopeless hover does
+            // not stop it: below the cap such a candidate is planned).
             known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, false),
         };
         let figure_j = figure(i, &x);
