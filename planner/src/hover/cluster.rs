@@ -36,6 +36,25 @@ pub struct Clustering {
     pub spread: f64,
 }
 
+impl Clustering {
+    /// The partition alone: each cluster's targets, the clusters sorted (what makes two
+    /// clusterings the same hover-point choice whatever their order or centroids).
+    pub fn partition(&self) -> Vec<Vec<usize>> {
+        let mut key: Vec<Vec<usize>> = self.clusters.iter().map(|x| x.targets.clone()).collect();
+        key.sort();
+        key
+    }
+
+    /// The most targets of one cluster (0 without clusters).
+    pub fn largest(&self) -> usize {
+        self.clusters
+            .iter()
+            .map(|c| c.targets.len())
+            .max()
+            .unwrap_or(0)
+    }
+}
+
 /// Options of the clustering.
 #[derive(Debug, Clone, Copy)]
 pub struct ClusterOptions {
@@ -185,8 +204,7 @@ pub fn family(
     let mut out: Vec<Clustering> = Vec::new();
     let mut seen: Vec<Vec<Vec<usize>>> = Vec::new();
     let mut keep = |c: Clustering, out: &mut Vec<Clustering>| {
-        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
-        key.sort();
+        let key = c.partition();
         if !seen.contains(&key) {
             seen.push(key);
             out.push(c);
@@ -217,11 +235,6 @@ pub fn redrawn(
     options: &ClusterOptions,
 ) -> Vec<Clustering> {
     let top = capacity.min(params.z_max).max(1);
-    let key = |c: &Clustering| {
-        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
-        key.sort();
-        key
-    };
     let (alone, several): (Vec<&Cluster>, Vec<&Cluster>) = clustering
         .clusters
         .iter()
@@ -235,7 +248,7 @@ pub fn redrawn(
     }
     let points: Vec<Vector2<f64>> = members.iter().map(|&k| targets[k]).collect();
     let m = several.len();
-    let mut seen = vec![key(clustering)];
+    let mut seen = vec![clustering.partition()];
     let mut out = Vec::new();
     for e in m.saturating_sub(1).max(1)..=(m + 1).min(members.len()) {
         for capacity in members.len().div_ceil(e)..=top {
@@ -260,7 +273,7 @@ pub fn redrawn(
                 initial_count: clustering.initial_count,
                 spread: c.spread,
             };
-            let k = key(&next);
+            let k = next.partition();
             if !seen.contains(&k) {
                 seen.push(k);
                 out.push(next);
@@ -479,6 +492,13 @@ mod tests {
         }
     }
 
+    /// `n` targets scattered deterministically over 200 m x 200 m.
+    fn scattered(n: usize) -> Vec<Vector2<f64>> {
+        (0..n)
+            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
+            .collect()
+    }
+
     fn check(params: &Params, targets: &[Vector2<f64>], c: &Clustering) {
         let mut seen = vec![0; targets.len()];
         for cl in &c.clusters {
@@ -538,9 +558,7 @@ mod tests {
     #[test]
     fn deterministic_for_a_seed() {
         let p = calibrated();
-        let targets: Vec<_> = (0..20)
-            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
-            .collect();
+        let targets = scattered(20);
         let a = cluster(&p, &targets, &ClusterOptions::default());
         let b = cluster(&p, &targets, &ClusterOptions::default());
         assert_eq!(a, b);
@@ -548,9 +566,7 @@ mod tests {
 
     #[test]
     fn tighter_reach_needs_more_hover_points() {
-        let targets: Vec<_> = (0..15)
-            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
-            .collect();
+        let targets = scattered(15);
         let loose = cluster(
             &Params {
                 gamma_s_db: 1.0,
@@ -573,24 +589,17 @@ mod tests {
     #[test]
     fn redrawn_neighbours_keep_the_single_targets_and_cover_the_rest() {
         let p = calibrated();
-        let targets: Vec<_> = (0..15)
-            .map(|i| Vector2::new((i * 37 % 100) as f64 * 2.0, (i * 53 % 100) as f64 * 2.0))
-            .collect();
+        let targets = scattered(15);
         let family = family(&p, &targets, &ClusterOptions::default());
-        let key = |c: &Clustering| {
-            let mut k: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
-            k.sort();
-            k
-        };
         let mut tried = 0;
         for base in family.iter().filter(|c| {
             let alone = c.clusters.iter().filter(|x| x.targets.len() == 1).count();
             alone > 0 && alone < c.clusters.len()
         }) {
             let several = base.clusters.iter().filter(|x| x.targets.len() > 1).count();
-            let largest = base.clusters.iter().map(|x| x.targets.len()).max().unwrap();
+            let largest = base.largest();
             let near = redrawn(&p, &targets, base, largest, &ClusterOptions::default());
-            let mut seen = vec![key(base)];
+            let mut seen = vec![base.partition()];
             for c in &near {
                 check(&p, &targets, c);
                 for x in base.clusters.iter().filter(|x| x.targets.len() == 1) {
@@ -600,8 +609,8 @@ mod tests {
                 let redrawn_count = c.clusters.len() - alone;
                 assert!(redrawn_count >= 1 && redrawn_count <= several + 1);
                 assert!(c.clusters.iter().all(|x| x.targets.len() <= largest));
-                assert!(!seen.contains(&key(c)), "distinct, and not the base");
-                seen.push(key(c));
+                assert!(!seen.contains(&c.partition()), "distinct, and not the base");
+                seen.push(c.partition());
                 tried += 1;
             }
         }

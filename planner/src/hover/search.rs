@@ -150,12 +150,7 @@ type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool, Option<u64>
 impl Structure {
     fn label(&self, clustering: &Clustering, probed: bool) -> String {
         let e = clustering.clusters.len();
-        let largest = clustering
-            .clusters
-            .iter()
-            .map(|c| c.targets.len())
-            .max()
-            .unwrap_or(0);
+        let largest = clustering.largest();
         let points = if largest == 1 {
             format!("E = {e}, one target each")
         } else {
@@ -240,7 +235,7 @@ fn refined_at(
     level: usize,
 ) -> Vec<usize> {
     let singles = family.len() - 1;
-    let at = |i: usize| family[i].clusters.iter().all(|c| c.targets.len() <= level);
+    let at = |i: usize| family[i].largest() <= level;
     let mut ranked: Vec<(usize, f64)> = (0..family.len())
         .filter(|&i| at(i))
         .filter_map(|i| screens[i].map(|s| (i, s)))
@@ -452,42 +447,37 @@ fn aside_clusterings(
             chosen.push(i);
         }
     }
-    let largest = |i: usize| {
-        pool[i]
-            .clusters
-            .iter()
-            .map(|c| c.targets.len())
-            .max()
-            .unwrap_or(0)
-    };
-    let key = |c: &Clustering| {
-        let mut key: Vec<Vec<usize>> = c.clusters.iter().map(|x| x.targets.clone()).collect();
-        key.sort();
-        key
-    };
     let mut out: Vec<Clustering> = chosen.iter().map(|&i| pool[i].clone()).collect();
+    let mut seen: Vec<Vec<Vec<usize>>> = out.iter().map(Clustering::partition).collect();
     let t = Instant::now();
     for &i in &chosen {
-        let mut near: Vec<(f64, Clustering)> =
-            super::cluster::redrawn(p, &scenario.targets, &pool[i], largest(i), &options.cluster)
-                .into_par_iter()
-                .with_max_len(1)
-                .map(|c| {
-                    let mut o = *options;
-                    o.order.bound = false;
-                    o.order.quick = true;
-                    let ord = order_of(scenario, current, &o, &c);
-                    let pr = prepare_ordered(scenario, current, &o, c, ord, true, t, t);
-                    (pr.rough_energy(p), pr.into_clustering())
-                })
-                .collect();
+        let mut near: Vec<(f64, Clustering)> = super::cluster::redrawn(
+            p,
+            &scenario.targets,
+            &pool[i],
+            pool[i].largest(),
+            &options.cluster,
+        )
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|c| {
+            let mut o = *options;
+            o.order.bound = false;
+            o.order.quick = true;
+            let ord = order_of(scenario, current, &o, &c);
+            let pr = prepare_ordered(scenario, current, &o, c, ord, true, t, t);
+            (pr.rough_energy(p), pr.into_clustering())
+        })
+        .collect();
         near.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut taken = 0;
         for (_, c) in near {
             if taken == REDRAWN {
                 break;
             }
-            if !out.iter().any(|x| key(x) == key(&c)) {
+            let partition = c.partition();
+            if !seen.contains(&partition) {
+                seen.push(partition);
                 out.push(c);
                 taken += 1;
             }
