@@ -95,10 +95,12 @@ pub enum PlanError {
         cap_kj: f64,
     },
     /// A candidate with a hover that P6 alone meets at no length up to [`PROBE_MAX_EXTRA`]
-    /// more slots, skipped because another plan is complete at no more than its figure.
+    /// more slots, skipped because another plan is complete at no more than its figure, with a
+    /// figure no more than it either.
     #[error(
         "stage {stage} (hovering): P6 alone meets p_max at no hover length up to \
-         {PROBE_MAX_EXTRA} more slots; skipped, a complete plan costs no more than its estimate"
+         {PROBE_MAX_EXTRA} more slots; skipped, a complete plan and its estimate cost no more \
+         than this one's estimate"
     )]
     Unpromising {
         /// Stage index.
@@ -222,9 +224,13 @@ pub fn plan_with_progress(
     // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV, and the hover
     // is lengthened as a last resort), so such a candidate comes after the others, and once
     // another plan is complete it is planned (under that plan's energy) only where its figure
-    // is below that energy. (Dropped whenever another plan was complete, such a candidate
-    // made a larger Z dearer than a smaller one: on horizontal layouts of the generator, at
-    // Z = 2 a hopeless one-per-target plan of 42.99 kJ lost to a complete 45.64 kJ one.)
+    // is below that energy or below that plan's own figure. (Dropped whenever another plan was
+    // complete, such a candidate made a larger Z dearer than a smaller one: on horizontal
+    // layouts of the generator, at Z = 2 a hopeless one-per-target plan of 42.99 kJ lost to a
+    // complete 45.64 kJ one. Compared with the energy alone, it lost on the horizontal default
+    // layout at Z = 4, Γ_s = 5 dB: a held clustering of figure 38.82 kJ was skipped under a
+    // complete 38.60 kJ plan of figure 39.09 kJ (one of step 5 of [`crate::hover::search`]);
+    // planned, it ends at 38.17 kJ, and its own step-5 refinement at 37.72 kJ.)
     let hopeless = |x: &[Option<usize>]| x.iter().position(Option::is_none);
     // A probe the search made is complete and a function of the hover plan alone, so a probe
     // resumed from it returns what a fresh one would, without solving again.
@@ -300,7 +306,7 @@ pub fn plan_with_progress(
     // abandonment with its figure.
     let attempt = |i: usize, cap: Option<f64>, cap_figure: f64| -> Attempt {
         // Under a cap: skipped when the figure is SKIP_ABOVE above it (and above the capping
-        // plan's figure), or at or above it with a hopeless hover.
+        // plan's figure), or at or above both with a hopeless hover.
         let skip_j = cap.map_or(f64::INFINITY, |c| c.max(cap_figure) * (1.0 + SKIP_ABOVE));
         let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
             Some(cap_j) if figure_j >= skip_j => Some(PlanError::Abandoned {
@@ -310,7 +316,7 @@ pub fn plan_with_progress(
             }),
             Some(cap_j) => x
                 .and_then(hopeless)
-                .filter(|_| figure_j >= cap_j)
+                .filter(|_| figure_j >= cap_j.max(cap_figure))
                 .map(|stage| PlanError::Unpromising { stage }),
             None => None,
         };
@@ -973,9 +979,14 @@ mod tests {
 
     #[test]
     fn a_candidate_a_little_above_a_complete_plan_is_still_planned() {
-        // On k32 one hover per target plans first (43.53 kJ); the clusters' probed figure is
-        // above that, within SKIP_ABOVE, and their stages end below it: they are the kept plan.
-        let s = scenarios::builtin("k32").unwrap().scenario;
+        // On `paper-default`'s layout 3 at Γ_c = 10, Γ_s^total = 12 dB the kept plan (four
+        // held clusters, 35.24 kJ) has a figure of 37.67 kJ, above the energies of four other
+        // complete plans (from 35.44 kJ): skipped at a complete plan's energy, it was lost.
+        let def = scenarios::builtin("paper-default").unwrap();
+        let mut s = def.scenario;
+        s.targets = def.layout.with_seed(3).generate();
+        s.params.gamma_c = 10.0;
+        s.params.gamma_s_total_db = 12.0;
         let m = plan(&s).unwrap();
         let chosen = m.candidates.iter().find(|c| c.chosen).unwrap();
         let figure = chosen.probed_kj.expect("the kept plan was probed");
@@ -986,7 +997,7 @@ mod tests {
             .filter_map(|c| c.energy_kj)
             .fold(f64::INFINITY, f64::min);
         assert!(
-            figure > beaten && figure <= beaten * (1.0 + SKIP_ABOVE),
+            figure > beaten,
             "kept figure {figure} kJ, the other complete plans from {beaten} kJ: {:#?}",
             m.candidates
         );

@@ -9,16 +9,17 @@
 //!
 //! Known gaps (issue 14, open): P3's SCA and the stages are local methods, and the search
 //! refines the best few structures by a screen, so a search that finds a cheaper plan at one
-//! point does not always find it at a looser one. Along Γ_c and Γ_s^total (`gamma-c`) 3 of the
-//! 192 pairs of these layouts have the looser point more than 0.5% dearer (at most +0.84%:
-//! Γ_s^total = 10 dB against 12 dB at Γ_c = 10 on seed 3); on the horizontal `z-gamma-s` line
-//! 3 of 240 (at most +1.81%: Z = 3 against Z = 2 at Γ_s = 5 dB). Both appeared with the
-//! search's step 4 (`planner::hover::search`, free structures with single targets sensed
-//! aside), which made no point of these lines dearer and 56 of the 72 points of the horizontal
-//! `z-gamma-s` lines on the generator's layouts 1-3 cheaper (those lines' looser-dearer pairs
-//! 0, 125 and 66 before, 3, 3 and 2 after). The test holds that line: at most 3 such pairs
-//! on each, none above +1% on `gamma-c` and +2% on the horizontal `z-gamma-s`; the vertical
-//! `z-gamma-s` lines and `power` hold the 0.5% exactly.
+//! point does not always find it at a looser one. Along Γ_c and Γ_s^total (`gamma-c`) 1 of the
+//! 192 pairs of these layouts has the looser point more than 0.5% dearer (+0.64%:
+//! Γ_s^total = 10 dB against 12 dB at Γ_c = 13 under the horizontal array); on the horizontal
+//! `z-gamma-s` line 1 of 240 (+1.81%: Z = 3 against Z = 2 at Γ_s = 5 dB, where the screen
+//! probes Z = 2's best clustering only when no larger cluster starts cheaper). They were 3 and
+//! 3 before the search's step 5 (`planner::hover::search`, P3 again with the hover lengths P6
+//! needs) and the mission's rule for a candidate with a hover P6 alone cannot meet (planned
+//! when its figure is below the capping plan's figure too), which made none of these points
+//! dearer. The test holds that line: at most 1 such pair on each, none above +1% on
+//! `gamma-c` and +2% on the horizontal `z-gamma-s`; the vertical `z-gamma-s` lines and `power`
+//! hold the 0.5% exactly.
 
 use models::params::ArrayGeometry;
 use sim::sweep::{Study, Values, points};
@@ -125,14 +126,14 @@ fn a_looser_requirement_never_costs_more() {
         bad.join("\n")
     );
     assert!(
-        gamma_c_over.len() <= 3,
-        "{} gamma-c pairs above 0.5% (3 measured):\n{}",
+        gamma_c_over.len() <= 1,
+        "{} gamma-c pairs above 0.5% (1 measured):\n{}",
         gamma_c_over.len(),
         gamma_c_over.join("\n")
     );
     assert!(
-        z_horizontal_over.len() <= 3,
-        "{} horizontal z-gamma-s pairs above 0.5% (3 measured):\n{}",
+        z_horizontal_over.len() <= 1,
+        "{} horizontal z-gamma-s pairs above 0.5% (1 measured):\n{}",
         z_horizontal_over.len(),
         z_horizontal_over.join("\n")
     );

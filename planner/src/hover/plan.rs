@@ -161,6 +161,19 @@ impl Prepared {
         Ok(self)
     }
 
+    /// The same candidate with P3's least hover times `least` (s) and the stand-off radii
+    /// `standoff`, started at `x` (a P3 solution at those radii) with its hover times raised to
+    /// `least`.
+    pub fn again_with(mut self, least: Vec<f64>, standoff: Vec<f64>, mut x: Refined) -> Self {
+        for (t, m) in x.hover_time.iter_mut().zip(&least) {
+            *t = t.max(*m);
+        }
+        self.min_hover = least;
+        self.standoff = standoff;
+        self.warm = Some(x);
+        self
+    }
+
     /// The stand-off radii (m) P3 keeps the USV near, per hover point in visiting order.
     pub fn standoff(&self) -> &[f64] {
         &self.standoff

@@ -38,8 +38,22 @@
 //!    at Z = 6, Γ_s = 5 dB); the horizontal `z-gamma-s` lines of the generator's layouts
 //!    2 and 3 from 125 and 66 looser-dearer pairs (above 0.5%) to 3 and 2. Under the vertical
 //!    array a held cluster competes on `k32` alone of the built-ins (whose clusters win; its
-//!    plan is unchanged) and at Γ_c = 10 on `paper-default`'s layouts; elsewhere the step costs
+//!    plan was unchanged) and at Γ_c = 10 on `paper-default`'s layouts; elsewhere the step costs
 //!    only the probes of step 3's candidates, which the mission reuses.
+//! 5. **Again.** Every refined candidate is probed in full; each whose probe adds slots to a
+//!    hover and whose figure is within [`AGAIN_MARGIN`] of the least complete figure is
+//!    refined by P3 again, every hover at least as long as P6 needs at its P3 solution,
+//!    started there ([`super::plan::Prepared::again_with`]). Why: P3's hover model ignores the
+//!    beams' interference, so where a requirement is looser it can plan a hover a slot shorter
+//!    than P6 will need and time the legs around that; the stages then add the slot back, and
+//!    the legs stay as P3 timed them. Measured on `paper-default`'s layout 3 at Γ_c = 10: at
+//!    Γ_s^total = 10 dB P3 planned the four held clusters' legs 16, 14, 3, 20 slots with three
+//!    hovers a slot short (35.54 kJ), at 12 dB 16, 12, 3, 17 with none (35.24 kJ); with the
+//!    step the looser point plans 35.40 kJ. On the 48 `gamma-c` points of
+//!    `tests/tests/consistent_sweeps.rs` 13 plans are cheaper and none dearer; on the
+//!    horizontal `z-gamma-s` lines of the generator's layouts 1-3, 19 of 72 (with the
+//!    mission's rule for hopeless candidates, [`crate::mission::plan`]); `k32` 43.20 -> 40.88
+//!    kJ (13 held clusters, P3's estimate 38.27 kJ, probed 44.00, again 40.99).
 //!
 //! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
 //! slots the probe adds at P3's solution, plans them in that order, skips each whose estimate
@@ -107,6 +121,10 @@ pub const FREE_MARGIN: f64 = 0.03;
 /// partition that wins, 36.72 kJ, is the second of 26 by it).
 pub const REDRAWN: usize = 2;
 
+/// Candidates whose figure is within this fraction of the least complete figure, and whose P6
+/// probe adds slots to a hover, are refined again with P6's hover lengths (step 5).
+pub const AGAIN_MARGIN: f64 = 0.03;
+
 /// A refined candidate hover plan and how it was made.
 #[derive(Debug, Clone)]
 pub struct Candidate {
@@ -144,8 +162,17 @@ struct Structure {
 }
 
 /// What makes two refined candidates the same: hover target sets in order, USV under the UAV,
-/// held, radius, probed hover lengths, stand-off cap.
-type CandidateKey = (Vec<Vec<usize>>, bool, bool, Option<u64>, bool, Option<u64>);
+/// held, radius, probed hover lengths, stand-off cap, refined again with P6's hover lengths
+/// at its P3 solution (step 5).
+type CandidateKey = (
+    Vec<Vec<usize>>,
+    bool,
+    bool,
+    Option<u64>,
+    bool,
+    Option<u64>,
+    bool,
+);
 
 impl Structure {
     fn label(&self, clustering: &Clustering, probed: bool) -> String {
@@ -263,9 +290,17 @@ fn refined_at(
     chosen
 }
 
+/// One P3 refinement of the search: its key, the candidate (or why P3 failed) and what P3 was
+/// given, for step 5.
+struct Refinement {
+    key: CandidateKey,
+    result: Result<Candidate, RefineError>,
+    prepared: Option<(Prepared, HoverOptions)>,
+}
+
 /// What step 3 and step 4 refine: per job, its candidates (the structure as it is, then under
-/// every binding stand-off cap) with their keys.
-type Refined = Vec<(CandidateKey, Result<Candidate, RefineError>)>;
+/// every binding stand-off cap).
+type Refined = Vec<Refinement>;
 
 /// Refines `jobs` by P3 (module documentation, step 3), longest first (a job's work grows with
 /// its hover points, and twice with the probe) so that no thread is left with a long job at
@@ -336,11 +371,18 @@ fn refine_jobs(
                     pr.radius().map(f64::to_bits),
                     job.probed,
                     cap.map(f64::to_bits),
+                    false,
                 );
                 let pr = if job.probed {
                     match pr.probed(scenario, current, &o) {
                         Ok(pr) => pr,
-                        Err(e) => return (key, Err(e)),
+                        Err(e) => {
+                            return Refinement {
+                                key,
+                                result: Err(e),
+                                prepared: None,
+                            };
+                        }
                     }
                 } else {
                     pr
@@ -350,16 +392,17 @@ fn refine_jobs(
                 if let Some(cap) = cap {
                     label.push_str(&format!(", USV within {cap} m"));
                 }
-                let hover = finish(scenario, current, &o, pr);
-                (
+                let hover = finish(scenario, current, &o, pr.clone());
+                Refinement {
                     key,
-                    hover.map(|hover| Candidate {
+                    result: hover.map(|hover| Candidate {
                         label,
                         hover,
                         held,
                         probe: None,
                     }),
-                )
+                    prepared: Some((pr, o)),
+                }
             })
             .collect();
         progress.advance(1);
@@ -367,30 +410,25 @@ fn refine_jobs(
     })
 }
 
-/// Step 4 of the module documentation: the clusterings to refine free with their single
-/// targets sensed aside. Every candidate of step 3 is probed in full (the probe is kept with
-/// it, for [`crate::mission::plan`]); a clustering of several targets per point competes when
-/// one of its held candidates' figure (P3's estimate plus the hover slots the probe adds) is
-/// within [`FREE_MARGIN`] of the least complete figure whose every hover P6 meets. The
-/// competing clusterings (up to [`MAX_REFINED`], least figure first) each come with the
-/// [`REDRAWN`] of least rough energy among their redrawn neighbours
-/// ([`super::cluster::redrawn`]), distinct partitions only.
-fn aside_clusterings(
+/// Probes every candidate of `refined` in full ([`probe_extra_slots`]) and keeps the probe
+/// with it (for step 4, step 5 and [`crate::mission::plan`], which resumes from it).
+fn probe_all(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
-    options: &HoverOptions,
-    pool: &[Clustering],
-    jobs: &[Job],
     refined: &mut [Refined],
-    tighter: &[usize],
+    phase: &str,
     progress: &dyn Progress,
-) -> Vec<Clustering> {
-    let p = &scenario.params;
-    let k = scenario.targets.len();
-    let count = refined.iter().flatten().filter(|(_, r)| r.is_ok()).count();
-    progress.phase("P6 probes of the held and near candidates", count);
-    refined.par_iter_mut().flatten().for_each(|(_, r)| {
-        if let Ok(c) = r {
+) {
+    let count = refined
+        .iter()
+        .flatten()
+        .filter(|r| r.result.as_ref().is_ok_and(|c| c.probe.is_none()))
+        .count();
+    progress.phase(phase, count);
+    refined.par_iter_mut().flatten().for_each(|r| {
+        if let Ok(c) = &mut r.result
+            && c.probe.is_none()
+        {
             c.probe = Some(probe_extra_slots(
                 scenario,
                 current,
@@ -401,22 +439,52 @@ fn aside_clusterings(
             progress.advance(1);
         }
     });
-    let figure = |c: &Candidate| {
-        let x = c.probe.as_deref().unwrap_or(&[]);
-        let found: usize = x.iter().flatten().sum();
-        (
-            c.hover.estimated_energy_j + found as f64 * p.slot * p.hover_power(),
-            x.iter().all(Option::is_some),
-        )
-    };
-    let least = refined
+}
+
+/// A probed candidate's figure (J): P3's estimate plus the hover slots the probe adds at hover
+/// power; and whether P6 meets every hover (the probe found a length for each).
+fn figure(p: &models::Params, c: &Candidate) -> (f64, bool) {
+    let x = c.probe.as_deref().unwrap_or(&[]);
+    let found: usize = x.iter().flatten().sum();
+    (
+        c.hover.estimated_energy_j + found as f64 * p.slot * p.hover_power(),
+        x.iter().all(Option::is_some),
+    )
+}
+
+/// The least figure ([`figure`]) of the probed candidates of `refined` whose every hover P6
+/// meets.
+fn least_complete(p: &models::Params, refined: &[Refined]) -> f64 {
+    refined
         .iter()
         .flatten()
-        .filter_map(|(_, r)| r.as_ref().ok())
-        .map(figure)
+        .filter_map(|r| r.result.as_ref().ok())
+        .filter(|c| c.probe.is_some())
+        .map(|c| figure(p, c))
         .filter(|f| f.1)
         .map(|f| f.0)
-        .fold(f64::INFINITY, f64::min);
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Step 4 of the module documentation: the clusterings to refine free with their single
+/// targets sensed aside, from step 3's probed candidates. A clustering of several targets per
+/// point competes when one of its held candidates' figure ([`figure`]) is within
+/// [`FREE_MARGIN`] of the least complete figure ([`least_complete`]). The
+/// competing clusterings (up to [`MAX_REFINED`], least figure first) each come with the
+/// [`REDRAWN`] of least rough energy among their redrawn neighbours
+/// ([`super::cluster::redrawn`]), distinct partitions only.
+fn aside_clusterings(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    options: &HoverOptions,
+    pool: &[Clustering],
+    jobs: &[Job],
+    refined: &[Refined],
+    tighter: &[usize],
+) -> Vec<Clustering> {
+    let p = &scenario.params;
+    let k = scenario.targets.len();
+    let least = least_complete(p, refined);
     let mut competing: Vec<(usize, f64)> = (0..jobs.len())
         .filter(|&j| {
             let job = &jobs[j];
@@ -427,8 +495,8 @@ fn aside_clusterings(
         .flat_map(|j| {
             refined[j]
                 .iter()
-                .filter_map(|(_, r)| r.as_ref().ok())
-                .map(move |c| (jobs[j].structure.clustering, figure(c).0))
+                .filter_map(|r| r.result.as_ref().ok())
+                .map(move |c| (jobs[j].structure.clustering, figure(p, c).0))
         })
         .filter(|f| f.1 < least * (1.0 + FREE_MARGIN))
         .collect();
@@ -484,6 +552,68 @@ fn aside_clusterings(
         }
     }
     out
+}
+
+/// Step 5 of the module documentation: every probed candidate of `refined` whose probe adds
+/// slots to a hover and whose figure is within [`AGAIN_MARGIN`] of the least complete figure
+/// is refined by P3 again, with each hover at least as long as P6 needs at its P3 solution and
+/// started there; longest first, results in order (each a one-element [`Refined`]).
+fn refine_again(
+    scenario: &Scenario,
+    current: &(dyn CurrentField + Sync),
+    refined: &[Refined],
+    progress: &dyn Progress,
+) -> Vec<Refined> {
+    let p = &scenario.params;
+    let least = least_complete(p, refined);
+    let chosen: Vec<(&CandidateKey, &Candidate, &(Prepared, HoverOptions))> = refined
+        .iter()
+        .flatten()
+        .filter_map(|r| Some((&r.key, r.result.as_ref().ok()?, r.prepared.as_ref()?)))
+        .filter(|(_, c, _)| {
+            let adds = c
+                .probe
+                .as_deref()
+                .is_some_and(|x| x.iter().any(|n| n.is_some_and(|n| n > 0)));
+            adds && figure(p, c).0 <= least * (1.0 + AGAIN_MARGIN)
+        })
+        .collect();
+    if chosen.is_empty() {
+        return Vec::new();
+    }
+    progress.phase(
+        "P3 again with P6's hover lengths at the best candidates",
+        chosen.len(),
+    );
+    let mut priority: Vec<usize> = (0..chosen.len()).collect();
+    priority.sort_by_key(|&i| std::cmp::Reverse(chosen[i].2.0.hover_points()));
+    crate::queue::in_priority_order(chosen, &priority, |(key, c, (pr, o))| {
+        let probe = c.probe.as_deref().unwrap_or(&[]);
+        let lengths: Vec<f64> = c
+            .hover
+            .points
+            .iter()
+            .zip(probe)
+            .map(|(h, x)| (h.hover_slots + x.unwrap_or(0)) as f64 * p.slot)
+            .collect();
+        let pr = pr
+            .clone()
+            .again_with(lengths, c.hover.standoff.clone(), c.hover.refined.clone());
+        let mut key = key.clone();
+        key.6 = true;
+        let result = finish(scenario, current, o, pr).map(|hover| Candidate {
+            label: format!("{}, P3 again with P6's hover lengths", c.label),
+            hover,
+            held: c.held,
+            probe: None,
+        });
+        progress.advance(1);
+        vec![Refinement {
+            key,
+            result,
+            prepared: None,
+        }]
+    })
 }
 
 /// The candidates of the proposed method (see the module documentation), P3 refined, in
@@ -633,16 +763,14 @@ pub fn candidates(
             }
         }
     }
-    let aside = aside_clusterings(
+    probe_all(
         scenario,
         current,
-        options,
-        &pool,
-        &jobs,
         &mut refined,
-        &tighter,
+        "P6 probes of the held and near candidates",
         progress,
     );
+    let aside = aside_clusterings(scenario, current, options, &pool, &jobs, &refined, &tighter);
     let first_aside = pool.len();
     pool.extend(aside);
     let aside_jobs: Vec<Job> = (first_aside..pool.len())
@@ -661,7 +789,7 @@ pub fn candidates(
             aside_jobs.len(),
         );
     }
-    let refined_aside = refine_jobs(
+    let mut refined_aside = refine_jobs(
         scenario,
         current,
         options,
@@ -672,18 +800,26 @@ pub fn candidates(
         t1,
         progress,
     );
-    let refined: Vec<(CandidateKey, Result<Candidate, RefineError>)> =
-        refined.into_iter().chain(refined_aside).flatten().collect();
+    probe_all(
+        scenario,
+        current,
+        &mut refined_aside,
+        "P6 probes of the free structures",
+        progress,
+    );
+    refined.extend(refined_aside);
+    let again = refine_again(scenario, current, &refined, progress);
+    let refined: Vec<Refinement> = refined.into_iter().chain(again).flatten().collect();
     let t3 = Instant::now();
     let mut seen: Vec<CandidateKey> = Vec::new();
     let mut out = Vec::new();
     let mut first_error = None;
-    for (key, r) in refined {
+    for Refinement { key, result, .. } in refined {
         if seen.contains(&key) {
             continue;
         }
         seen.push(key);
-        match r {
+        match result {
             Ok(mut c) => {
                 let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
                 c.hover.timing_ms.cluster = ms(t0, t1);
@@ -840,6 +976,45 @@ mod tests {
                 hist.last().unwrap() < &hist[0],
                 "{name}: refinement improves on the start"
             );
+        }
+    }
+
+    #[test]
+    fn step_five_refines_again_with_the_hover_lengths_p6_needs() {
+        // `paper-default`'s layout 3 at Γ_c = 10, Γ_s^total = 10 dB: P3 plans held clusters'
+        // hovers a slot shorter than P6 needs (module documentation, step 5).
+        let def = scenarios::builtin("paper-default").unwrap();
+        let mut s = def.scenario;
+        s.targets = def.layout.with_seed(3).generate();
+        s.params.gamma_c = 10.0;
+        s.params.gamma_s_total_db = 10.0;
+        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+        let suffix = ", P3 again with P6's hover lengths";
+        let again: Vec<&Candidate> = list.iter().filter(|c| c.label.ends_with(suffix)).collect();
+        assert!(!again.is_empty(), "step 5 ran");
+        let targets = |c: &Candidate| -> Vec<Vec<usize>> {
+            c.hover.points.iter().map(|h| h.targets.clone()).collect()
+        };
+        for a in again {
+            // Its source: same label and hover target sets, probed, with a hover the probe
+            // lengthens; every hover of the new candidate at least that long.
+            let base = a.label.trim_end_matches(suffix);
+            let covers = list.iter().any(|c| {
+                let Some(probe) = c.probe.as_deref() else {
+                    return false;
+                };
+                c.label == base
+                    && targets(c) == targets(a)
+                    && probe.iter().any(|x| x.is_some_and(|n| n > 0))
+                    && c.hover
+                        .points
+                        .iter()
+                        .zip(&a.hover.points)
+                        .zip(probe)
+                        .all(|((h, g), x)| g.hover_slots >= h.hover_slots + x.unwrap_or(0))
+            });
+            assert!(covers, "{}", a.label);
+            assert!(check_hover_plan(&s, &a.hover).is_empty(), "{}", a.label);
         }
     }
 
