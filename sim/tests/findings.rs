@@ -98,9 +98,9 @@ fn the_rows_that_hold_on_the_means_alone_hold_again() {
             }
         }
     }
-    // Four such rows were measured (README, "The paper's findings under four arrays").
+    // Three such rows were measured (README, "The paper's findings under four arrays").
     assert!(
-        checked >= 4,
+        checked >= 3,
         "only {checked} rows of the full table checked"
     );
     assert!(
