@@ -13,6 +13,8 @@ pub mod progress;
 mod queue;
 pub mod sca;
 pub mod stage;
+#[cfg(test)]
+mod testing;
 pub mod verify;
 
 pub use baseline::{plan_method, plan_method_with_progress};

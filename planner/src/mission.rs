@@ -5,7 +5,8 @@ use crate::conic::SolveError;
 use crate::hover::HoverPlan;
 use crate::hover::plan::HoverOptions;
 use crate::hover::probe::{
-    PROBE_MAX_EXTRA, hover_params, hover_stage, hover_start_times, probe_extra_slots, resume_probe,
+    PROBE_MAX_EXTRA, hover_params, hover_stage, hover_start_times, probe_extra_slots,
+    probed_figure, resume_probe,
 };
 use crate::hover::refine::RefineError;
 use crate::plan::{Beam, EnergySplit, Method, Mode, Plan, Slot};
@@ -217,10 +218,7 @@ pub fn plan_with_progress(
     // Probing only adds, so candidates are probed in order of P3's estimate (as many at a time
     // as there are threads) until that estimate reaches the least probed figure: the others
     // cannot come first, and are probed later only if they are planned at all.
-    let figure = |i: usize, x: &[Option<usize>]| {
-        list[i].hover.estimated_energy_j
-            + x.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power()
-    };
+    let figure = |i: usize, x: &[Option<usize>]| probed_figure(p, &list[i].hover, x);
     // A hover that P6 alone meets at no length: P5 may still (P7 moves the USV, and the hover
     // is lengthened as a last resort), so such a candidate comes after the others, and once
     // another plan is complete it is planned (under that plan's energy) only where its figure
@@ -982,9 +980,7 @@ mod tests {
         // On `paper-default`'s layout 3 at Γ_c = 10, Γ_s^total = 12 dB the kept plan (four
         // held clusters, 35.24 kJ) has a figure of 37.67 kJ, above the energies of four other
         // complete plans (from 35.44 kJ): skipped at a complete plan's energy, it was lost.
-        let def = scenarios::builtin("paper-default").unwrap();
-        let mut s = def.scenario;
-        s.targets = def.layout.with_seed(3).generate();
+        let mut s = crate::testing::paper_default_layout(3);
         s.params.gamma_c = 10.0;
         s.params.gamma_s_total_db = 12.0;
         let m = plan(&s).unwrap();
@@ -1008,12 +1004,10 @@ mod tests {
     /// `paper-default` with the horizontal array, its targets redrawn with `seed`, and `z_max`
     /// and Γ_s (dB) set.
     fn horizontal(seed: u64, z_max: usize, gamma_s_db: f64) -> Scenario {
-        let def = scenarios::builtin("paper-default").unwrap();
-        let mut s = def.scenario;
+        let mut s = crate::testing::paper_default_layout(seed);
         s.params.array = models::params::ArrayGeometry::Horizontal;
         s.params.z_max = z_max;
         s.params.gamma_s_db = gamma_s_db;
-        s.targets = def.layout.with_seed(seed).generate();
         s
     }
 

@@ -62,6 +62,13 @@ pub(crate) fn hover_params(scenario: &Scenario) -> models::Params {
     }
 }
 
+/// A hover plan's probed figure (J): P3's estimate plus the slots `extra` (a probe's, `None`
+/// counting none) at hover power. The search and the mission rank candidates by it.
+pub fn probed_figure(params: &models::Params, hover: &HoverPlan, extra: &[Option<usize>]) -> f64 {
+    let found: usize = extra.iter().flatten().sum();
+    hover.estimated_energy_j + found as f64 * params.slot * params.hover_power()
+}
+
 /// For each hover of `hover`, the fewest slots to add so that P6 alone, on the starting USV
 /// path and without P7, meets the budget: 0 to [`PROBE_SLOTS`] one by one, then doubling up to
 /// [`PROBE_MAX_EXTRA`] and bisecting between the last failure and the first success; `None`
@@ -118,8 +125,7 @@ pub(crate) fn resume_probe(
         if k.is_none() && stop_at_hopeless {
             break;
         }
-        let found = out.iter().flatten().sum::<usize>() as f64 * p.slot * p.hover_power();
-        if hover.estimated_energy_j + found >= stop_j {
+        if probed_figure(p, hover, &out) >= stop_j {
             break;
         }
     }

@@ -66,7 +66,7 @@ use super::cluster::{Clustering, family};
 use super::order::Order;
 use super::plan::{HoverOptions, Prepared, finish, order_of, prepare_ordered, start_plan};
 use super::points::HoverPlan;
-use super::probe::probe_extra_slots;
+use super::probe::{probe_extra_slots, probed_figure};
 use super::refine::RefineError;
 use crate::progress::{Progress, Silent};
 use models::{CurrentField, Scenario};
@@ -445,11 +445,7 @@ fn probe_all(
 /// power; and whether P6 meets every hover (the probe found a length for each).
 fn figure(p: &models::Params, c: &Candidate) -> (f64, bool) {
     let x = c.probe.as_deref().unwrap_or(&[]);
-    let found: usize = x.iter().flatten().sum();
-    (
-        c.hover.estimated_energy_j + found as f64 * p.slot * p.hover_power(),
-        x.iter().all(Option::is_some),
-    )
+    (probed_figure(p, &c.hover, x), x.iter().all(Option::is_some))
 }
 
 /// The least figure ([`figure`]) of the probed candidates of `refined` whose every hover P6
@@ -557,13 +553,13 @@ fn aside_clusterings(
 /// Step 5 of the module documentation: every probed candidate of `refined` whose probe adds
 /// slots to a hover and whose figure is within [`AGAIN_MARGIN`] of the least complete figure
 /// is refined by P3 again, with each hover at least as long as P6 needs at its P3 solution and
-/// started there; longest first, results in order (each a one-element [`Refined`]).
+/// started there; longest first, results in order.
 fn refine_again(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
     refined: &[Refined],
     progress: &dyn Progress,
-) -> Vec<Refined> {
+) -> Vec<Refinement> {
     let p = &scenario.params;
     let least = least_complete(p, refined);
     let chosen: Vec<(&CandidateKey, &Candidate, &(Prepared, HoverOptions))> = refined
@@ -608,11 +604,11 @@ fn refine_again(
             probe: None,
         });
         progress.advance(1);
-        vec![Refinement {
+        Refinement {
             key,
             result,
             prepared: None,
-        }]
+        }
     })
 }
 
@@ -721,9 +717,8 @@ pub fn candidates(
             }
             let extra = probe_extra_slots(scenario, current, start, f64::INFINITY, true);
             let hopeless = extra.len() < start.points.len() || extra.iter().any(Option::is_none);
-            let found: usize = extra.iter().flatten().sum();
             progress.advance(1);
-            (!hopeless).then(|| start.estimated_energy_j + found as f64 * p.slot * p.hover_power())
+            (!hopeless).then(|| probed_figure(p, start, &extra))
         })
         .collect();
     // Step 3: the clusterings to refine, by screen; one target per hover point always.
@@ -809,7 +804,7 @@ pub fn candidates(
     );
     refined.extend(refined_aside);
     let again = refine_again(scenario, current, &refined, progress);
-    let refined: Vec<Refinement> = refined.into_iter().chain(again).flatten().collect();
+    let refined: Vec<Refinement> = refined.into_iter().flatten().chain(again).collect();
     let t3 = Instant::now();
     let mut seen: Vec<CandidateKey> = Vec::new();
     let mut out = Vec::new();
@@ -983,9 +978,7 @@ mod tests {
     fn step_five_refines_again_with_the_hover_lengths_p6_needs() {
         // `paper-default`'s layout 3 at Γ_c = 10, Γ_s^total = 10 dB: P3 plans held clusters'
         // hovers a slot shorter than P6 needs (module documentation, step 5).
-        let def = scenarios::builtin("paper-default").unwrap();
-        let mut s = def.scenario;
-        s.targets = def.layout.with_seed(3).generate();
+        let mut s = crate::testing::paper_default_layout(3);
         s.params.gamma_c = 10.0;
         s.params.gamma_s_total_db = 10.0;
         let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
