@@ -7,19 +7,18 @@
 //! point whose every requirement is at most as strict as another's (Z and p_max at least as
 //! large; Γ_s, Γ_s^total and Γ_c at most as large) may cost more than 0.5% above it.
 //!
-//! Known gaps (issue 14, open): P3's SCA and the stages are local methods, and the search
+//! Known gap (issue 14, open): P3's SCA and the stages are local methods, and the search
 //! refines the best few structures by a screen, so a search that finds a cheaper plan at one
 //! point does not always find it at a looser one. Along Γ_c and Γ_s^total (`gamma-c`) 1 of the
-//! 192 pairs of these layouts has the looser point more than 0.5% dearer (+0.64%:
-//! Γ_s^total = 10 dB against 12 dB at Γ_c = 13 under the horizontal array); on the horizontal
-//! `z-gamma-s` line 1 of 240 (+1.81%: Z = 3 against Z = 2 at Γ_s = 5 dB, where the screen
-//! probes Z = 2's best clustering only when no larger cluster starts cheaper). They were 3 and
-//! 3 before the search's step 5 (`planner::hover::search`, P3 again with the hover lengths P6
-//! needs) and the mission's rule for a candidate with a hover P6 alone cannot meet (planned
-//! when its figure is below the capping plan's figure too), which made none of these points
-//! dearer. The test holds that line: at most 1 such pair on each, none above +1% on
-//! `gamma-c` and +2% on the horizontal `z-gamma-s`; the vertical `z-gamma-s` lines and `power`
-//! hold the 0.5% exactly.
+//! 192 pairs of these layouts has the looser point more than 0.5% dearer (+0.53%: Γ_c = 10
+//! against 11 at Γ_s^total = 12 dB on `paper-default`, where the Γ_c = 11 screen ranks a held
+//! clustering of eight points third at its Z and the Γ_c = 10 screen sixth). The test holds
+//! that line: at most 1 such pair, none above +1%. Every other line holds the 0.5% exactly:
+//! the horizontal `z-gamma-s` line since the search refines what it refines under every
+//! smaller Z where held clusters come near (`planner::hover::search::TIGHTER_MARGIN`; Z = 3
+//! against Z = 2 at Γ_s = 5 dB was +1.81%), and a horizontal `gamma-c` pair (+0.64%) closed
+//! when the clusterings whose probe fails at the start were refined two at least
+//! (`planner::hover::search::UNPROBED_REFINED`).
 
 use models::params::ArrayGeometry;
 use sim::sweep::{Study, Values, points};
@@ -86,7 +85,6 @@ fn a_looser_requirement_never_costs_more() {
     let planned = plan_all(jobs);
     let mut bad = Vec::new();
     let mut gamma_c_over = Vec::new();
-    let mut z_horizontal_over = Vec::new();
     let mut pairs = 0;
     for a in &planned {
         for b in &planned {
@@ -96,19 +94,13 @@ fn a_looser_requirement_never_costs_more() {
                     "{:?} {}: {:?} costs {:.2} kJ, tighter {:?} {:.2} kJ",
                     a.0, a.1, a.2, a.3, b.2, b.3
                 );
-                let z_horizontal = a.0 == Study::ZGammaS && a.1.starts_with("horizontal");
                 let limit = match a.0 {
                     Study::GammaC => 1.01,
-                    _ if z_horizontal => 1.02,
                     _ => 1.005,
                 };
-                if a.3 > b.3 * 1.005 && (a.0 == Study::GammaC || z_horizontal) {
+                if a.3 > b.3 * 1.005 && a.0 == Study::GammaC {
                     eprintln!("known gap: {what}");
-                    if a.0 == Study::GammaC {
-                        gamma_c_over.push(what.clone());
-                    } else {
-                        z_horizontal_over.push(what.clone());
-                    }
+                    gamma_c_over.push(what.clone());
                 }
                 if a.3 > b.3 * limit {
                     bad.push(what);
@@ -130,11 +122,5 @@ fn a_looser_requirement_never_costs_more() {
         "{} gamma-c pairs above 0.5% (1 measured):\n{}",
         gamma_c_over.len(),
         gamma_c_over.join("\n")
-    );
-    assert!(
-        z_horizontal_over.len() <= 1,
-        "{} horizontal z-gamma-s pairs above 0.5% (1 measured):\n{}",
-        z_horizontal_over.len(),
-        z_horizontal_over.join("\n")
     );
 }

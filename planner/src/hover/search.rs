@@ -21,14 +21,17 @@
 //!    (clusterings held at their centroids; one target per point held above the targets, and
 //!    within [`NEAR_ABOVE`] m of them with P6's hover lengths in the Bi-TSPN and the UAV-energy
 //!    orders), each order in full (Held-Karp up to 16 hover points,
-//!    [`super::order_search`] above). Where fewer pass the probe, the rest are filled with clusterings
-//!    whose probe failed at the start and whose start is within [`SCREEN_MARGIN`] of the least
-//!    (P3 and P5 move the USV from where the probe saw it: measured on the horizontal array,
-//!    where no cluster's probe passed at Γ_c = 12 and clusters won at Γ_c = 13). Each
+//!    [`super::order_search`] above). Clusterings whose probe failed at the start and whose
+//!    start is within [`SCREEN_MARGIN`] of the least fill the rest, and at least
+//!    [`UNPROBED_REFINED`] of them are refined however many pass (P3 and P5 move the USV from
+//!    where the probe saw it: measured on the horizontal array, where no cluster's probe
+//!    passed at Γ_c = 12 and clusters won at Γ_c = 13). Each
 //!    structure is refined as it is, and again with its stand-off radii capped at each of
 //!    [`STANDOFF_CAPS`] that binds at one of its hover points.
-//! 4. **Aside.** Where a held clustering competes (its figure, P3's estimate plus the slots
-//!    the P6 probe adds, within [`FREE_MARGIN`] of the least complete figure of step 3), the
+//! 4. **Aside.** Where a held clustering comes within [`TIGHTER_MARGIN`] of the least complete
+//!    figure of step 3 (a figure: P3's estimate plus the slots the P6 probe adds), the
+//!    clusterings step 3 refines under every smaller Z are refined held and probed too. Where
+//!    a held clustering then competes (its figure within [`FREE_MARGIN`] of the least), the
 //!    competing clusterings, the clusterings step 3 refines under every smaller Z, and for each
 //!    of those the [`REDRAWN`] of least rough energy among its redrawn neighbours (its single
 //!    targets kept, the rest clustered again: [`super::cluster::redrawn`]) are refined by P3
@@ -120,6 +123,33 @@ pub const FREE_MARGIN: f64 = 0.03;
 /// [`super::plan::Prepared::rough_energy`]: on horizontal `paper-default` the redrawn
 /// partition that wins, 36.72 kJ, is the second of 26 by it).
 pub const REDRAWN: usize = 2;
+
+/// Clusterings whose probe failed at the start (P6 alone met no hover at the centroids) that
+/// step 3 refines at least, by their start within [`SCREEN_MARGIN`] of the least, besides
+/// the room the probed ones leave of [`MAX_REFINED`].
+///
+/// Why: the probe at the start is weak evidence (P3 and P5 move the USV), and a fill that
+/// depends on how many probed clusterings pass makes the search of one setting miss what a
+/// tighter one refines. Measured on horizontal `paper-default` at Γ_c = 13: at
+/// Γ_s^total = 12 dB one probed clustering passed and the fill refined the least start
+/// (six points of up to seven targets, whose redrawn neighbour plans 36.72 kJ); at 10 dB three
+/// passed, nothing was filled, and the point planned 36.95 kJ; with two filled always,
+/// 36.30 kJ (the least start and one 0.03% above it).
+pub const UNPROBED_REFINED: usize = 2;
+
+/// Where a held clustering's figure is within this fraction of the least complete figure,
+/// the clusterings step 3 refines under every smaller Z are refined held as well, before
+/// step 4 looks for competing clusterings among all of them.
+///
+/// Why: the search of a smaller Z refines its own best clusterings, and one of them can win
+/// there by step 4 while the larger Z's screen ranks larger clusters first. Measured on
+/// horizontal `paper-default` at Γ_s = 5 dB: at Z = 2 a held clustering of 12 points of up to
+/// two targets competed (figure 39.58 kJ against the least complete 40.26) and its free
+/// neighbour planned 38.69 kJ; at Z = 3 the only held cluster came 3.4% above the least and
+/// the point planned 39.39 kJ; refined, the Z = 2 clustering competes at Z = 3 too, and the
+/// point plans 38.69 kJ. Under the vertical array the held clusters of `paper-default` come
+/// 8% above the least, where the step costs nothing.
+pub const TIGHTER_MARGIN: f64 = 0.06;
 
 /// Candidates whose figure is within this fraction of the least complete figure, and whose P6
 /// probe adds slots to a hover, are refined again with P6's hover lengths (step 5).
@@ -252,9 +282,9 @@ fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
 
 /// The clusterings of several targets per point that step 3 refines when every cluster has
 /// at most `level` targets (the search of that Z): up to [`MAX_REFINED`] by screen within
-/// [`SCREEN_MARGIN`] of the least, filled where fewer pass with clusterings whose probe
-/// failed at the start (P3 then moves the USV, and P5 moves it again) by their start within
-/// [`SCREEN_MARGIN`] of the least start.
+/// [`SCREEN_MARGIN`] of the least, then clusterings whose probe failed at the start (P3
+/// then moves the USV, and P5 moves it again) by their start within [`SCREEN_MARGIN`] of the
+/// least start: as many as the probed ones leave room for, at least [`UNPROBED_REFINED`].
 fn refined_at(
     family: &[Clustering],
     screens: &[Option<f64>],
@@ -285,7 +315,9 @@ fn refined_at(
         .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
         .collect();
     unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let room = MAX_REFINED.saturating_sub(chosen.len());
+    let room = MAX_REFINED
+        .saturating_sub(chosen.len())
+        .max(UNPROBED_REFINED);
     chosen.extend(unprobed.iter().take(room).map(|r| r.0));
     chosen
 }
@@ -462,6 +494,29 @@ fn least_complete(p: &models::Params, refined: &[Refined]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The figures ([`figure`]) of the held candidates of fewer than `k` hover points (the
+/// targets) among `refined` (one entry per job of `jobs`), with their clusterings.
+fn held_cluster_figures<'a>(
+    p: &'a models::Params,
+    k: usize,
+    pool: &'a [Clustering],
+    jobs: &'a [Job],
+    refined: &'a [Refined],
+) -> impl Iterator<Item = (usize, f64)> + 'a {
+    jobs.iter()
+        .zip(refined)
+        .filter(move |(job, _)| {
+            job.structure.shape == Shape::Held
+                && !job.probed
+                && pool[job.structure.clustering].clusters.len() < k
+        })
+        .flat_map(move |(job, r)| {
+            r.iter()
+                .filter_map(|r| r.result.as_ref().ok())
+                .map(move |c| (job.structure.clustering, figure(p, c).0))
+        })
+}
+
 /// Step 4 of the module documentation: the clusterings to refine free with their single
 /// targets sensed aside, from step 3's probed candidates. A clustering of several targets per
 /// point competes when one of its held candidates' figure ([`figure`]) is within
@@ -481,19 +536,7 @@ fn aside_clusterings(
     let p = &scenario.params;
     let k = scenario.targets.len();
     let least = least_complete(p, refined);
-    let mut competing: Vec<(usize, f64)> = (0..jobs.len())
-        .filter(|&j| {
-            let job = &jobs[j];
-            job.structure.shape == Shape::Held
-                && !job.probed
-                && pool[job.structure.clustering].clusters.len() < k
-        })
-        .flat_map(|j| {
-            refined[j]
-                .iter()
-                .filter_map(|r| r.result.as_ref().ok())
-                .map(move |c| (jobs[j].structure.clustering, figure(p, c).0))
-        })
+    let mut competing: Vec<(usize, f64)> = held_cluster_figures(p, k, pool, jobs, refined)
         .filter(|f| f.1 < least * (1.0 + FREE_MARGIN))
         .collect();
     competing.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
@@ -725,39 +768,39 @@ pub fn candidates(
     let singles = family.len() - 1;
     let mut chosen = refined_at(&family, &screens, &starts, p.z_max);
     chosen.insert(0, singles);
+    // What step 3 refines under every smaller Z, for step 4.
+    let mut tighter: Vec<usize> = Vec::new();
+    for level in (2..p.z_max).rev() {
+        for i in refined_at(&family, &screens, &starts, level) {
+            if !tighter.contains(&i) {
+                tighter.push(i);
+            }
+        }
+    }
     // The refined clusterings' Bi-TSPN orders in full (Held-Karp up to 16 hover points).
-    let full: Vec<Order> = chosen
-        .par_iter()
-        .with_max_len(1)
-        .map(|&i| {
-            let mut o = bi;
-            o.order.bound = false;
-            order_of(scenario, current, &o, &family[i])
-        })
-        .collect();
-    let jobs: Vec<Job> = chosen
+    let full_orders = |pool: &[Clustering], ids: &[usize]| -> Vec<(usize, Order)> {
+        ids.par_iter()
+            .with_max_len(1)
+            .map(|&i| {
+                let mut o = bi;
+                o.order.bound = false;
+                (i, order_of(scenario, current, &o, &pool[i]))
+            })
+            .collect()
+    };
+    let orders = full_orders(&family, &chosen);
+    let mut jobs: Vec<Job> = chosen
         .iter()
         .flat_map(|&i| {
             let singles = family[i].clusters.len() == k;
             jobs_for(i, singles, scenario.planner.probed_hover_lengths)
         })
         .collect();
-    let orders: Vec<(usize, Order)> = chosen.iter().copied().zip(full).collect();
     progress.phase("P3 refinement of the candidates", jobs.len());
     let mut pool = family;
     let mut refined = refine_jobs(
         scenario, current, options, &pool, &jobs, &orders, t0, t1, progress,
     );
-    // Step 4: where clusters compete, free structures with single targets sensed aside.
-    // The clusterings step 3 refines under every tighter Z, for step 4.
-    let mut tighter: Vec<usize> = Vec::new();
-    for level in (2..p.z_max).rev() {
-        for i in refined_at(&pool, &screens, &starts, level) {
-            if !tighter.contains(&i) {
-                tighter.push(i);
-            }
-        }
-    }
     probe_all(
         scenario,
         current,
@@ -765,6 +808,39 @@ pub fn candidates(
         "P6 probes of the held and near candidates",
         progress,
     );
+    // Step 4: where a held cluster comes near, what step 3 refines under every smaller Z;
+    // where one competes, free structures with single targets sensed aside.
+    let near = least_complete(p, &refined) * (1.0 + TIGHTER_MARGIN);
+    if held_cluster_figures(p, k, &pool, &jobs, &refined).any(|f| f.1 < near) {
+        let ids: Vec<usize> = tighter
+            .iter()
+            .copied()
+            .filter(|i| !chosen.contains(i))
+            .collect();
+        let extra: Vec<Job> = ids
+            .iter()
+            .flat_map(|&i| jobs_for(i, false, scenario.planner.probed_hover_lengths))
+            .collect();
+        if !extra.is_empty() {
+            progress.phase(
+                "P3 refinement of the clusterings of every smaller Z",
+                extra.len(),
+            );
+            let orders = full_orders(&pool, &ids);
+            let mut more = refine_jobs(
+                scenario, current, options, &pool, &extra, &orders, t0, t1, progress,
+            );
+            probe_all(
+                scenario,
+                current,
+                &mut more,
+                "P6 probes of the clusterings of every smaller Z",
+                progress,
+            );
+            jobs.extend(extra);
+            refined.extend(more);
+        }
+    }
     let aside = aside_clusterings(scenario, current, options, &pool, &jobs, &refined, &tighter);
     let first_aside = pool.len();
     pool.extend(aside);
@@ -1008,6 +1084,35 @@ mod tests {
             });
             assert!(covers, "{}", a.label);
             assert!(check_hover_plan(&s, &a.hover).is_empty(), "{}", a.label);
+        }
+    }
+
+    #[test]
+    fn the_held_clusterings_of_a_smaller_z_are_refined_where_held_clusters_come_near() {
+        // Horizontal `paper-default` at Γ_s = 5 dB ([`TIGHTER_MARGIN`]'s case): at Z = 3 the
+        // screen ranks clusters of three first, and Z = 2's held clusterings (one of which
+        // competes there and plans the cheaper plan by step 4) are refined at Z = 3 as well.
+        let held = |z: usize| -> Vec<Vec<Vec<usize>>> {
+            let mut s = scenarios::builtin("paper-default").unwrap().scenario;
+            s.params.array = models::params::ArrayGeometry::Horizontal;
+            s.params.gamma_s_db = 5.0;
+            s.params.z_max = z;
+            let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+            list.iter()
+                .filter(|c| c.label.ends_with("(held)") && c.hover.points.len() < 15)
+                .map(|c| {
+                    let mut p: Vec<Vec<usize>> =
+                        c.hover.points.iter().map(|h| h.targets.clone()).collect();
+                    p.iter_mut().for_each(|t| t.sort_unstable());
+                    p.sort();
+                    p
+                })
+                .collect()
+        };
+        let (two, three) = (held(2), held(3));
+        assert!(!two.is_empty());
+        for p in &two {
+            assert!(three.contains(p), "Z = 2's held {p:?} not refined at Z = 3");
         }
     }
 
