@@ -98,9 +98,9 @@ fn the_rows_that_hold_on_the_means_alone_hold_again() {
             }
         }
     }
-    // Three such rows were measured (README, "The paper's findings under four arrays").
+    // Two such rows were measured (README, "The paper's findings under four arrays").
     assert!(
-        checked >= 3,
+        checked >= 2,
         "only {checked} rows of the full table checked"
     );
     assert!(

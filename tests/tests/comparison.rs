@@ -68,7 +68,7 @@ fn proposed_costs_less_than_both_baselines() {
         / results.len() as f64;
     assert!(mean_gain > 0.05, "mean saving over SA {mean_gain}");
     // The search over hover plans (issue 14): below the 418.65 kJ that the old candidate
-    // ranking reached with P6's hover lengths in P3 (432.30 kJ without; 417.73 measured).
+    // ranking reached with P6's hover lengths in P3 (432.30 kJ without; 416.91 measured).
     let sum: f64 = results.iter().map(|(_, [proposed, ..])| proposed).sum();
     assert!(sum < 418.65, "the eleven layouts sum to {sum} kJ");
 }
