@@ -796,17 +796,29 @@ pub fn candidates(
             jobs_for(i, singles, scenario.planner.probed_hover_lengths)
         })
         .collect();
-    progress.phase("P3 refinement of the candidates", jobs.len());
+    // P3 for `jobs` (its phase reported where there are any), then every result probed.
+    let refine_probed = |pool: &[Clustering],
+                         jobs: &[Job],
+                         orders: &[(usize, Order)],
+                         refining: &str,
+                         probing: &str|
+     -> Vec<Refined> {
+        if !jobs.is_empty() {
+            progress.phase(refining, jobs.len());
+        }
+        let mut out = refine_jobs(
+            scenario, current, options, pool, jobs, orders, t0, t1, progress,
+        );
+        probe_all(scenario, current, &mut out, probing, progress);
+        out
+    };
     let mut pool = family;
-    let mut refined = refine_jobs(
-        scenario, current, options, &pool, &jobs, &orders, t0, t1, progress,
-    );
-    probe_all(
-        scenario,
-        current,
-        &mut refined,
+    let mut refined = refine_probed(
+        &pool,
+        &jobs,
+        &orders,
+        "P3 refinement of the candidates",
         "P6 probes of the held and near candidates",
-        progress,
     );
     // Step 4: where a held cluster comes near, what step 3 refines under every smaller Z;
     // where one competes, free structures with single targets sensed aside.
@@ -822,20 +834,12 @@ pub fn candidates(
             .flat_map(|&i| jobs_for(i, false, scenario.planner.probed_hover_lengths))
             .collect();
         if !extra.is_empty() {
-            progress.phase(
+            let more = refine_probed(
+                &pool,
+                &extra,
+                &full_orders(&pool, &ids),
                 "P3 refinement of the clusterings of every smaller Z",
-                extra.len(),
-            );
-            let orders = full_orders(&pool, &ids);
-            let mut more = refine_jobs(
-                scenario, current, options, &pool, &extra, &orders, t0, t1, progress,
-            );
-            probe_all(
-                scenario,
-                current,
-                &mut more,
                 "P6 probes of the clusterings of every smaller Z",
-                progress,
             );
             jobs.extend(extra);
             refined.extend(more);
@@ -854,31 +858,13 @@ pub fn candidates(
             probed: false,
         })
         .collect();
-    if !aside_jobs.is_empty() {
-        progress.phase(
-            "P3 refinement of free structures, single targets sensed aside",
-            aside_jobs.len(),
-        );
-    }
-    let mut refined_aside = refine_jobs(
-        scenario,
-        current,
-        options,
+    refined.extend(refine_probed(
         &pool,
         &aside_jobs,
         &[],
-        t0,
-        t1,
-        progress,
-    );
-    probe_all(
-        scenario,
-        current,
-        &mut refined_aside,
+        "P3 refinement of free structures, single targets sensed aside",
         "P6 probes of the free structures",
-        progress,
-    );
-    refined.extend(refined_aside);
+    ));
     let again = refine_again(scenario, current, &refined, progress);
     let refined: Vec<Refinement> = refined.into_iter().flatten().chain(again).collect();
     let t3 = Instant::now();
