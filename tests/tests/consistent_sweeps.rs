@@ -7,18 +7,16 @@
 //! point whose every requirement is at most as strict as another's (Z and p_max at least as
 //! large; Γ_s, Γ_s^total and Γ_c at most as large) may cost more than 0.5% above it.
 //!
-//! Known gap (issue 14, open): P3's SCA and the stages are local methods, and the search
-//! refines the best few structures by a screen, so a search that finds a cheaper plan at one
-//! point does not always find it at a looser one. Along Γ_c and Γ_s^total (`gamma-c`) 1 of the
-//! 192 pairs of these layouts has the looser point more than 0.5% dearer (+0.53%: Γ_c = 10
-//! against 11 at Γ_s^total = 12 dB on `paper-default`, where the Γ_c = 11 screen ranks a held
-//! clustering of eight points third at its Z and the Γ_c = 10 screen sixth). The test holds
-//! that line: at most 1 such pair, none above +1%. Every other line holds the 0.5% exactly:
-//! the horizontal `z-gamma-s` line since the search refines what it refines under every
+//! The lines hold 0.5% exactly since the search screens each clustering at its capped stand-off
+//! radii too (`planner::hover::search::STANDOFF_CAPS`; Γ_c = 10 against 11 at
+//! Γ_s^total = 12 dB on `paper-default` was +0.53%), refines what it refines under every
 //! smaller Z where held clusters come near (`planner::hover::search::TIGHTER_MARGIN`; Z = 3
-//! against Z = 2 at Γ_s = 5 dB was +1.81%), and a horizontal `gamma-c` pair (+0.64%) closed
-//! when the clusterings whose probe fails at the start were refined two at least
-//! (`planner::hover::search::UNPROBED_REFINED`).
+//! against Z = 2 at Γ_s = 5 dB under the horizontal array was +1.81%), and refines two at least
+//! of the clusterings whose probe fails at the start (`planner::hover::search::UNPROBED_REFINED`;
+//! a horizontal `gamma-c` pair was +0.64%). P3's SCA and the stages are local methods, and the
+//! search refines the best few structures by a screen, so the margin is measured, not proved:
+//! outside these lines the horizontal array's layouts 2 and 3 of the generator still have looser
+//! points dearer (issue 14's closing notes).
 
 use models::params::ArrayGeometry;
 use sim::sweep::{Study, Values, points};
@@ -84,7 +82,6 @@ fn a_looser_requirement_never_costs_more() {
     }
     let planned = plan_all(jobs);
     let mut bad = Vec::new();
-    let mut gamma_c_over = Vec::new();
     let mut pairs = 0;
     for a in &planned {
         for b in &planned {
@@ -94,15 +91,7 @@ fn a_looser_requirement_never_costs_more() {
                     "{:?} {}: {:?} costs {:.2} kJ, tighter {:?} {:.2} kJ",
                     a.0, a.1, a.2, a.3, b.2, b.3
                 );
-                let limit = match a.0 {
-                    Study::GammaC => 1.01,
-                    _ => 1.005,
-                };
-                if a.3 > b.3 * 1.005 && a.0 == Study::GammaC {
-                    eprintln!("known gap: {what}");
-                    gamma_c_over.push(what.clone());
-                }
-                if a.3 > b.3 * limit {
+                if a.3 > b.3 * 1.005 {
                     bad.push(what);
                 }
             }
@@ -116,11 +105,5 @@ fn a_looser_requirement_never_costs_more() {
         "{} of {pairs} pairs:\n{}",
         bad.len(),
         bad.join("\n")
-    );
-    assert!(
-        gamma_c_over.len() <= 1,
-        "{} gamma-c pairs above 0.5% (1 measured):\n{}",
-        gamma_c_over.len(),
-        gamma_c_over.join("\n")
     );
 }

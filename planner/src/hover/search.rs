@@ -16,8 +16,11 @@
 //!    held at its centroids, at P3's starting point with golden-section timed legs
 //!    ([`super::plan::start_plan`]); those within [`START_MARGIN`] of the least start get the
 //!    hover slots a P6 probe ([`super::probe`]) adds at it: a cheap estimate of the plan.
+//!    Where the tightest of [`STANDOFF_CAPS`] binds at one of a clustering's hover points, it
+//!    is screened again with its stand-off radii capped there.
 //! 3. **Refine.** One hover point per target always, and up to [`MAX_REFINED`] clusterings of
-//!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, are refined by P3
+//!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, and up to
+//!    [`MAX_REFINED`] more by the capped screen, are refined by P3
 //!    (clusterings held at their centroids; one target per point held above the targets, and
 //!    within [`NEAR_ABOVE`] m of them with P6's hover lengths in the Bi-TSPN and the UAV-energy
 //!    orders), each order in full (Held-Karp up to 16 hover points,
@@ -111,6 +114,17 @@ pub const MAX_REFINED: usize = 3;
 /// 13 -> 2 of 192 pairs, most 2.9% -> 0.83%, the 48 plans 5.1 kJ cheaper in sum, in 24% more
 /// time; caps of 100 and 90 m left 3 pairs, 95 m 10, 90 m 4 (the count moves with any change,
 /// the local methods' spread). At `paper-default`'s Γ_c = 13 no cap binds.
+///
+/// The screen (step 2) ranks the clusterings at their capped starts too, and step 3 refines
+/// the best of both rankings: the cap is the same at every setting, so a looser Γ_c ranks the
+/// clusterings as a tighter one parks the USV as well. Measured on `paper-default` at Γ_c = 10
+/// and Γ_s^total = 12 dB: the uncapped screen ranked a held clustering of eight points of up to
+/// four targets sixth at its Z (at Γ_c = 11, where the rule parks the USV nearer, third, and it
+/// won there: 35.60 kJ against 35.79 at Γ_c = 10); with both rankings the Γ_c = 10 point plans
+/// 35.71 kJ. On the lines of `tests/tests/consistent_sweeps.rs` and the generator's layouts
+/// 2 and 3 (342 points) 8 plans are cheaper, none dearer, and no looser point is dearer than a
+/// tighter one by more than 0.5% (1 pair before); the plans of Γ_c = 10-12 take 30-45% longer
+/// (`paper-default`, 2.5 -> 3.5 s at Γ_c = 10), and at Γ_c = 13 nothing binds.
 pub const STANDOFF_CAPS: [f64; 1] = [100.0];
 
 /// A clustering of several targets per point whose held figure is within this fraction of the
@@ -284,42 +298,57 @@ fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
 /// at most `level` targets (the search of that Z): up to [`MAX_REFINED`] by screen within
 /// [`SCREEN_MARGIN`] of the least, then clusterings whose probe failed at the start (P3
 /// then moves the USV, and P5 moves it again) by their start within [`SCREEN_MARGIN`] of the
-/// least start: as many as the probed ones leave room for, at least [`UNPROBED_REFINED`].
+/// least start: as many as the probed ones leave room for, at least [`UNPROBED_REFINED`];
+/// and up to [`MAX_REFINED`] by the screen at the capped starts (`capped`).
 fn refined_at(
     family: &[Clustering],
     screens: &[Option<f64>],
+    capped: &[Option<f64>],
     starts: &[Option<HoverPlan>],
     level: usize,
 ) -> Vec<usize> {
     let singles = family.len() - 1;
     let at = |i: usize| family[i].largest() <= level;
-    let mut ranked: Vec<(usize, f64)> = (0..family.len())
-        .filter(|&i| at(i))
-        .filter_map(|i| screens[i].map(|s| (i, s)))
-        .collect();
-    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
     let least_start = (0..family.len())
         .filter(|&i| at(i))
         .filter_map(|i| starts[i].as_ref().map(|h| h.estimated_energy_j))
         .fold(f64::INFINITY, f64::min);
-    let mut chosen: Vec<usize> = ranked
-        .iter()
-        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
-        .map(|r| r.0)
-        .take(MAX_REFINED)
-        .collect();
+    let mut chosen = screened_at(family, screens, level);
+    let from_capped = screened_at(family, capped, level);
+    let probed = chosen.len();
     let mut unprobed: Vec<(usize, f64)> = (0..singles)
         .filter(|&i| at(i) && screens[i].is_none())
         .filter_map(|i| starts[i].as_ref().map(|h| (i, h.estimated_energy_j)))
         .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
         .collect();
     unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let room = MAX_REFINED
-        .saturating_sub(chosen.len())
-        .max(UNPROBED_REFINED);
+    let room = MAX_REFINED.saturating_sub(probed).max(UNPROBED_REFINED);
     chosen.extend(unprobed.iter().take(room).map(|r| r.0));
+    for i in from_capped {
+        if !chosen.contains(&i) {
+            chosen.push(i);
+        }
+    }
     chosen
+}
+
+/// Up to [`MAX_REFINED`] clusterings of several targets per point, of at most `level` targets
+/// each, by `screens` within [`SCREEN_MARGIN`] of the least (one target per point included
+/// in the least, never chosen).
+fn screened_at(family: &[Clustering], screens: &[Option<f64>], level: usize) -> Vec<usize> {
+    let singles = family.len() - 1;
+    let mut ranked: Vec<(usize, f64)> = (0..family.len())
+        .filter(|&i| family[i].largest() <= level)
+        .filter_map(|i| screens[i].map(|s| (i, s)))
+        .collect();
+    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
+    ranked
+        .iter()
+        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
+        .map(|r| r.0)
+        .take(MAX_REFINED)
+        .collect()
 }
 
 /// One P3 refinement of the search: its key, the candidate (or why P3 failed) and what P3 was
@@ -728,18 +757,26 @@ pub fn candidates(
         screened[r.0] = true;
     }
     screened[family.len() - 1] = true;
-    let starts: Vec<Option<HoverPlan>> = prepared
+    // Each screened clustering's start, and where the stand-off cap binds at one of its
+    // hover points, its start under the (tightest) cap too.
+    let cap = STANDOFF_CAPS.iter().copied().fold(f64::INFINITY, f64::min);
+    let (starts, capped_starts): (Vec<Option<HoverPlan>>, Vec<Option<HoverPlan>>) = prepared
         .into_par_iter()
         .with_max_len(1)
         .zip(screened.par_iter())
         .map(|(pr, &screened)| {
+            let o = held.options(options);
+            let binds = pr.standoff().iter().any(|&r| r > cap);
+            let capped = (screened && binds)
+                .then(|| start_plan(scenario, current, &o, pr.clone().standoff_capped(cap)).ok())
+                .flatten();
             let start = screened
-                .then(|| start_plan(scenario, current, &held.options(options), pr).ok())
+                .then(|| start_plan(scenario, current, &o, pr).ok())
                 .flatten();
             progress.advance(1);
-            start
+            (start, capped)
         })
-        .collect();
+        .unzip();
     let least_start = starts
         .iter()
         .flatten()
@@ -748,30 +785,39 @@ pub fn candidates(
     let near_least = |h: &HoverPlan| h.estimated_energy_j <= least_start * (1.0 + START_MARGIN);
     progress.phase(
         "P6 probes of the best starts",
-        starts.iter().flatten().filter(|h| near_least(h)).count(),
+        [&starts, &capped_starts]
+            .iter()
+            .flat_map(|s| s.iter().flatten())
+            .filter(|h| near_least(h))
+            .count(),
     );
-    let screens: Vec<Option<f64>> = starts
-        .par_iter()
-        .with_max_len(1)
-        .map(|start| {
-            let start = start.as_ref()?;
-            if !near_least(start) {
-                return None;
-            }
-            let extra = probe_extra_slots(scenario, current, start, f64::INFINITY, true);
-            let hopeless = extra.len() < start.points.len() || extra.iter().any(Option::is_none);
-            progress.advance(1);
-            (!hopeless).then(|| probed_figure(p, start, &extra))
-        })
-        .collect();
+    let screen = |starts: &[Option<HoverPlan>]| -> Vec<Option<f64>> {
+        starts
+            .par_iter()
+            .with_max_len(1)
+            .map(|start| {
+                let start = start.as_ref()?;
+                if !near_least(start) {
+                    return None;
+                }
+                let extra = probe_extra_slots(scenario, current, start, f64::INFINITY, true);
+                let hopeless =
+                    extra.len() < start.points.len() || extra.iter().any(Option::is_none);
+                progress.advance(1);
+                (!hopeless).then(|| probed_figure(p, start, &extra))
+            })
+            .collect()
+    };
+    let screens = screen(&starts);
+    let capped_screens = screen(&capped_starts);
     // Step 3: the clusterings to refine, by screen; one target per hover point always.
     let singles = family.len() - 1;
-    let mut chosen = refined_at(&family, &screens, &starts, p.z_max);
+    let mut chosen = refined_at(&family, &screens, &capped_screens, &starts, p.z_max);
     chosen.insert(0, singles);
     // What step 3 refines under every smaller Z, for step 4.
     let mut tighter: Vec<usize> = Vec::new();
     for level in (2..p.z_max).rev() {
-        for i in refined_at(&family, &screens, &starts, level) {
+        for i in refined_at(&family, &screens, &capped_screens, &starts, level) {
             if !tighter.contains(&i) {
                 tighter.push(i);
             }
