@@ -117,11 +117,12 @@ pub const MAX_REFINED: usize = 3;
 ///
 /// The screen (step 2) ranks the clusterings at their capped starts too, and step 3 refines
 /// the best of both rankings: the cap is the same at every setting, so a looser Γ_c ranks the
-/// clusterings as a tighter one parks the USV as well. Measured on `paper-default` at Γ_c = 10
-/// and Γ_s^total = 12 dB: the uncapped screen ranked a held clustering of eight points of up to
-/// four targets sixth at its Z (at Γ_c = 11, where the rule parks the USV nearer, third, and it
-/// won there: 35.60 kJ against 35.79 at Γ_c = 10); with both rankings the Γ_c = 10 point plans
-/// 35.71 kJ. On the lines of `tests/tests/consistent_sweeps.rs` and the generator's layouts
+/// clusterings by where a tighter link parks the USV as well. Measured on `paper-default` at
+/// Γ_c = 10 and Γ_s^total = 12 dB, which planned 35.79 kJ against 35.60 at Γ_c = 11 (a held
+/// clustering of eight points of up to four targets, which the Γ_c = 11 screen ranked third at
+/// its Z and the Γ_c = 10 screen sixth): with both rankings it plans 35.71 kJ, a held
+/// clustering of eight points of up to two targets with the USV within 100 m, which the
+/// uncapped screen did not refine (its uncapped P3 estimate is 43.96 kJ, the capped 37.35). On the lines of `tests/tests/consistent_sweeps.rs` and the generator's layouts
 /// 2 and 3 (342 points) 8 plans are cheaper, none dearer, and no looser point is dearer than a
 /// tighter one by more than 0.5% (1 pair before); the plans of Γ_c = 10-12 take 30-45% longer
 /// (`paper-default`, 2.5 -> 3.5 s at Γ_c = 10), and at Γ_c = 13 nothing binds.
@@ -979,6 +980,7 @@ pub fn select(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::hover::cluster::Cluster;
     use crate::hover::plan::{check_hover_plan, slots};
     use models::channel::at_altitude;
     use models::signal::{distance, mrt_sensing_snr};
@@ -1146,6 +1148,54 @@ mod tests {
         for p in &two {
             assert!(three.contains(p), "Z = 2's held {p:?} not refined at Z = 3");
         }
+    }
+
+    #[test]
+    fn step_three_refines_the_best_of_the_uncapped_and_the_capped_screen() {
+        // Six clusterings of two targets per point over twelve targets, then one per target.
+        let pairs = |shift: usize| Clustering {
+            clusters: (0..6)
+                .map(|c| Cluster {
+                    centroid: Vector2::zeros(),
+                    targets: vec![(2 * c + shift) % 12, (2 * c + 1 + shift) % 12],
+                })
+                .collect(),
+            initial_count: 6,
+            spread: 0.0,
+        };
+        let singles = Clustering {
+            clusters: (0..12)
+                .map(|t| Cluster {
+                    centroid: Vector2::zeros(),
+                    targets: vec![t],
+                })
+                .collect(),
+            initial_count: 12,
+            spread: 0.0,
+        };
+        let mut family: Vec<Clustering> = (0..6).map(pairs).collect();
+        family.push(singles);
+        let screens = [100.0, 101.0, 102.0, 103.0, 103.5, 109.0, 100.5].map(Some);
+        // Where no cap binds (at Γ_c = 13) the capped screen has nothing: the uncapped top.
+        let none = vec![None; family.len()];
+        let starts: Vec<Option<HoverPlan>> = vec![None; family.len()];
+        assert_eq!(refined_at(&family, &screens, &none, &starts, 2), [0, 1, 2]);
+        // The capped screen ranks 4 and 3 first (0 and 5 beyond SCREEN_MARGIN of its least).
+        let capped = [
+            Some(104.5),
+            None,
+            None,
+            Some(101.0),
+            Some(100.0),
+            Some(110.0),
+            None,
+        ];
+        assert_eq!(
+            refined_at(&family, &screens, &capped, &starts, 2),
+            [0, 1, 2, 4, 3]
+        );
+        // Z = 1 keeps no clustering of two targets.
+        assert!(refined_at(&family, &screens, &capped, &starts, 1).is_empty());
     }
 
     #[test]
