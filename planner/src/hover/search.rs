@@ -123,10 +123,11 @@ pub const MAX_REFINED: usize = 3;
 /// its Z and the Γ_c = 10 screen sixth): with both rankings it plans 35.71 kJ, a held
 /// clustering of eight points of up to two targets with the USV within 100 m, which the
 /// uncapped screen did not refine (its uncapped P3 estimate is 43.96 kJ, the capped 37.35).
-/// On the lines of `tests/tests/consistent_sweeps.rs` and the generator's layouts 2 and 3
-/// (342 points) 8 plans are cheaper, none dearer, and no looser point is dearer than a tighter
-/// one by more than 0.5% (1 pair before); the plans of Γ_c = 10-12 take 30-45% longer
-/// (`paper-default`, 2.5 -> 3.5 s at Γ_c = 10), and at Γ_c = 13 nothing binds.
+/// On the four lines of `tests/tests/consistent_sweeps.rs` and the horizontal lines of the
+/// generator's layouts 2 and 3 (228 points) 8 plans are cheaper and none dearer, and on the
+/// four no looser point is dearer than a tighter one by more than 0.5% any more (1 pair
+/// before); the plans of Γ_c = 10-12 take 30-45% longer (`paper-default`, 2.5 -> 3.5 s at
+/// Γ_c = 10), and at Γ_c = 13 nothing binds.
 pub const STANDOFF_CAPS: [f64; 1] = [100.0];
 
 /// A clustering of several targets per point whose held figure is within this fraction of the
