@@ -179,6 +179,12 @@ impl Prepared {
         &self.standoff
     }
 
+    /// Whether a stand-off cap of `cap` m ([`Prepared::standoff_capped`]) binds: one of the
+    /// stand-off radii is wider.
+    pub fn cap_binds(&self, cap: f64) -> bool {
+        self.standoff.iter().any(|&r| r > cap)
+    }
+
     /// The same candidate with other stand-off radii (and no warm start).
     pub fn with_standoff(mut self, standoff: Vec<f64>) -> Self {
         self.standoff = standoff;

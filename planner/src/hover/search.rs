@@ -415,11 +415,10 @@ fn refine_jobs(
             Shape::Free => pr,
         };
         // The structure as it is, then under every stand-off cap that binds at a hover point.
-        let widest = pr.standoff().iter().copied().fold(0.0, f64::max);
         let variants = std::iter::once(None).chain(
             STANDOFF_CAPS
                 .iter()
-                .filter(|&&cap| cap < widest)
+                .filter(|&&cap| pr.cap_binds(cap))
                 .map(|&cap| Some(cap)),
         );
         let out = variants
@@ -769,8 +768,7 @@ pub fn candidates(
         .zip(screened.par_iter())
         .map(|(pr, &screened)| {
             let o = held.options(options);
-            let binds = pr.standoff().iter().any(|&r| r > cap);
-            let capped = (screened && binds)
+            let capped = (screened && pr.cap_binds(cap))
                 .then(|| start_plan(scenario, current, &o, pr.clone().standoff_capped(cap)).ok())
                 .flatten();
             let start = screened
