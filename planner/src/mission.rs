@@ -25,11 +25,6 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// A candidate whose probed figure is more than this fraction below a complete plan's energy
-/// has its stages planned without that cap ([`plan`]): all at once in parallel, where a cap
-/// checks them in order a few at a time (measured on `paper-default`: 45 ms of its 0.35 s).
-pub const UNCAPPED_BELOW: f64 = 0.002;
-
 /// Once a candidate has planned completely, another is skipped (its stages not planned) when
 /// its probed figure (P3's estimate plus the hover slots the P6 probe adds, or P3's estimate
 /// alone before the probe) is more than this fraction above both that plan's energy and that
@@ -334,16 +329,16 @@ pub fn plan_with_progress(
         }
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
         let x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
-        // Clearly below the cap, the candidate is expected to complete: its stages are solved
-        // all at once instead of a few at a time in order (the same plan when it ends below the
-        // cap, which a cap never abandons; one that ends above it is not kept either way).
-        let stage_cap = cap.filter(|&c| figure_j > c * (1.0 - UNCAPPED_BELOW));
+        // Always under the cap, however far below it the figure is: a figure can be far too
+        // low (a hover P6 alone meets at no length counts no slots), and without the cap such
+        // a hover is lengthened up to MAX_EXTRA_HOVER_SLOTS. A candidate that ends below the
+        // cap plans the same either way.
         let r = plan_stages_capped(
             scenario,
             &scenario.current,
             Method::Proposed,
             list[i].hover.clone(),
-            stage_cap,
+            cap,
             Some(&x),
             progress,
         );
@@ -753,11 +748,22 @@ pub fn plan_stages_capped(
         if cap_j.is_some() && early[job].is_none() {
             // Under a cap, as many stages ahead as there are threads, solved together: a stage
             // solved past the one that abandons the candidate is the price of the parallelism.
+            // A hover ahead is solved at its probed length only: one that needs lengthening is
+            // solved again in order anyway, where the cap is checked at each length.
             let window: Vec<usize> = (job..starts.len().min(job + threads)).collect();
             let solved: Vec<(usize, Result<Solved, PlanError>)> = window
                 .par_iter()
                 .with_max_len(1)
-                .map(|&j| (j, solve(j, starts[j], &|_| None)))
+                .map(|&j| {
+                    let at_probed = |extra: usize| {
+                        (extra > probed[j / 2]).then_some(PlanError::Abandoned {
+                            stage: j / 2,
+                            energy_kj: f64::NAN,
+                            cap_kj: f64::NAN,
+                        })
+                    };
+                    (j, solve(j, starts[j], &at_probed))
+                })
                 .collect();
             for (j, r) in solved {
                 early[j] = Some(r);
