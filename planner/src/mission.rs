@@ -102,6 +102,24 @@ pub enum PlanError {
         /// Stage index.
         stage: usize,
     },
+    /// A candidate with a hover that P6 alone meets at no probed length, skipped because P5
+    /// meets `p_max` there at no length its figure affords under a complete plan (see
+    /// [`plan`]).
+    #[error(
+        "stage {stage} (hovering): P5 meets p_max at no hover length up to {extra} more slots, \
+         the most this candidate affords ({figure_kj:.2} kJ with them, against a complete \
+         plan's {cap_kj:.2} kJ); skipped"
+    )]
+    Unaffordable {
+        /// Stage index.
+        stage: usize,
+        /// The most slots tried (or needed, by all such hovers together).
+        extra: usize,
+        /// The candidate's figure with them (kJ).
+        figure_kj: f64,
+        /// The complete plan's energy (kJ).
+        cap_kj: f64,
+    },
 }
 
 /// What one stage's solvers did.
@@ -327,8 +345,19 @@ pub fn plan_with_progress(
         if let Some(err) = verdict(figure_j, Some(&x)) {
             return (Some(figure_j), Err(err));
         }
+        let unmet: Vec<usize> = (0..x.len()).filter(|&e| x[e].is_none()).collect();
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
-        let x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
+        let mut x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
+        if let Some(cap_j) = cap {
+            match affordable_lengths(scenario, &list[i].hover, &unmet, figure_j, skip_j, cap_j) {
+                Ok(found) => {
+                    for (e, extra) in unmet.iter().zip(found) {
+                        x[*e] = extra;
+                    }
+                }
+                Err(err) => return (Some(figure_j), Err(err)),
+            }
+        }
         // Always under the cap, however far below it the figure is: a figure can be far too
         // low (a hover P6 alone meets at no length counts no slots), and without the cap such
         // a hover is lengthened up to MAX_EXTRA_HOVER_SLOTS. A candidate that ends below the
@@ -425,6 +454,96 @@ pub fn plan_with_progress(
         - mission.plan.solve_ms.order
         - mission.plan.solve_ms.refine;
     Ok(mission)
+}
+
+/// Under a cap, the slots to add to each hover `unmet` of a candidate, the hovers that P6
+/// alone meets at no probed length, or why the candidate is skipped before its stages are
+/// planned. The stages lengthen such a hover through the ladder 0, 1, 2, 4, ... extra slots
+/// until P5 meets the budget; each slot at hover power adds to the candidate's figure, so
+/// only the rungs that keep the figure below the skip threshold `skip_j` ([`SKIP_ABOVE`]) are
+/// affordable, as a probe's slots are. Here each such hover (the hovers in parallel) is
+/// solved by P5 at the planned length and, where that misses, at the longest affordable rung:
+/// where that misses too, the candidate is skipped ([`PlanError::Unaffordable`]) without
+/// planning the stages before that hover (a longer hover spreads the sensing over more slots,
+/// so P5 meets the budget at a shorter rung only where it meets it at the planned length too,
+/// which it is tried at: measured on horizontal layout 2, where one hover P5 meets at 0 and 4
+/// extra slots but not at 1 or 2). Otherwise the ladder is climbed from the planned length,
+/// and the stages start each hover at the first rung where P5 meets the budget, the one they
+/// would find. Where the rungs of all such hovers together take the figure to the threshold,
+/// the candidate is skipped too.
+fn affordable_lengths(
+    scenario: &Scenario,
+    hover: &HoverPlan,
+    unmet: &[usize],
+    figure_j: f64,
+    skip_j: f64,
+    cap_j: f64,
+) -> Result<Vec<usize>, PlanError> {
+    let p = &scenario.params;
+    let per_slot = p.slot * p.hover_power();
+    let affordable = |extra: usize| figure_j + extra as f64 * per_slot < skip_j;
+    // The ladder of the stages' lengthening from the planned length (`plan_stages_capped`),
+    // its rungs up to the longest affordable one.
+    let mut rungs = vec![0];
+    while let Some(&last) = rungs.last() {
+        let next = (last * 2).max(1);
+        if next > MAX_EXTRA_HOVER_SLOTS || !affordable(next) {
+            break;
+        }
+        rungs.push(next);
+    }
+    let params = hover_params(scenario);
+    let starts = hover_start_times(scenario, hover);
+    let climbed: Vec<Result<usize, usize>> = unmet
+        .par_iter()
+        .with_max_len(1)
+        .map(|&e| {
+            let point = &hover.points[e];
+            let meets = |extra: usize| {
+                hover_stage(
+                    scenario,
+                    &scenario.current,
+                    &params,
+                    point,
+                    point.usv_arrive,
+                    point.hover_slots + extra,
+                    starts[e],
+                )
+                .solve(None)
+                .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE)
+            };
+            let longest = *rungs.last().expect("the planned length");
+            if meets(0) {
+                Ok(0)
+            } else if longest == 0 || !meets(longest) {
+                Err(longest)
+            } else {
+                let found = rungs[1..rungs.len() - 1]
+                    .iter()
+                    .copied()
+                    .find(|&k| meets(k));
+                Ok(found.unwrap_or(longest))
+            }
+        })
+        .collect();
+    let skipped = |stage: usize, extra: usize| PlanError::Unaffordable {
+        stage,
+        extra,
+        figure_kj: (figure_j + extra as f64 * per_slot) / 1e3,
+        cap_kj: cap_j / 1e3,
+    };
+    let mut found = Vec::with_capacity(unmet.len());
+    for (&e, r) in unmet.iter().zip(&climbed) {
+        match *r {
+            Ok(extra) => found.push(extra),
+            Err(extra) => return Err(skipped(e, extra)),
+        }
+    }
+    let total: usize = found.iter().sum();
+    match unmet.first() {
+        Some(&e) if !affordable(total) => Err(skipped(e, total)),
+        _ => Ok(found),
+    }
 }
 
 /// A lower bound (J) on the energy of everything after flying stage `e`: the UAV's propulsion
@@ -1056,6 +1175,70 @@ mod tests {
             single.plan.energy_kj.total,
             pairs.candidates
         );
+    }
+
+    #[test]
+    fn a_hover_p6_alone_cannot_meet_climbs_the_ladder_it_affords_before_the_stages() {
+        // Horizontal layout 2 at Γ_s = 1 dB, Z = 1: the one-per-target candidates have hovers
+        // that P6 alone meets at no probed length; P5 meets some at the planned length and
+        // some only a few slots longer.
+        let s = horizontal(2, 1, 1.0);
+        let list =
+            crate::hover::search::candidates(&s, &s.current, &HoverOptions::default(), &Silent)
+                .unwrap();
+        let params = hover_params(&s);
+        let per_slot = s.params.slot * s.params.hover_power();
+        // P5 at each rung of the ladder, as the stages would try them.
+        let first_met = |hover: &HoverPlan, e: usize| {
+            let starts = hover_start_times(&s, hover);
+            let point = &hover.points[e];
+            [0, 1, 2, 4, 8, 16, 32].into_iter().find(|&extra| {
+                hover_stage(
+                    &s,
+                    &s.current,
+                    &params,
+                    point,
+                    point.usv_arrive,
+                    point.hover_slots + extra,
+                    starts[e],
+                )
+                .solve(None)
+                .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE)
+            })
+        };
+        let mut lengthened = 0;
+        for c in &list {
+            let x = probe_extra_slots(&s, &s.current, &c.hover, f64::INFINITY, false);
+            let unmet: Vec<usize> = (0..x.len()).filter(|&e| x[e].is_none()).collect();
+            if unmet.is_empty() {
+                assert_eq!(
+                    affordable_lengths(&s, &c.hover, &[], 0.0, 0.0, 0.0),
+                    Ok(vec![])
+                );
+                continue;
+            }
+            let figure = probed_figure(&s.params, &c.hover, &x);
+            let want: Vec<usize> = unmet
+                .iter()
+                .map(|&e| first_met(&c.hover, e).expect("P5 meets it by 32 more slots"))
+                .collect();
+            // Affording everything, each hover starts at the first rung P5 meets.
+            let loose = affordable_lengths(&s, &c.hover, &unmet, figure, f64::INFINITY, 0.0);
+            assert_eq!(loose, Ok(want.clone()), "{}", c.label);
+            // Affording half a slot less than the hovers need together, it is skipped.
+            let needed: usize = want.iter().sum();
+            if needed > 0 {
+                lengthened += 1;
+                let skip = figure + (needed as f64 - 0.5) * per_slot;
+                let tight = affordable_lengths(&s, &c.hover, &unmet, figure, skip, 0.0);
+                assert!(
+                    matches!(tight, Err(PlanError::Unaffordable { .. })),
+                    "{}: {tight:?}",
+                    c.label
+                );
+            }
+        }
+        assert!(lengthened > 0, "no candidate needs a hover lengthened");
     }
 
     #[test]
