@@ -21,6 +21,13 @@ pub trait CurrentField: Send + Sync {
         f64::INFINITY
     }
 
+    /// A box `(lo, hi)` (m/s, per axis) that holds the current's velocity anywhere, at any
+    /// time; `None` when unknown. With [`CurrentField::max_speed`] it bounds what the water can
+    /// do for or against the USV ([`crate::usv_energy::least_usv_energy`]).
+    fn velocity_box(&self) -> Option<(Vector2<f64>, Vector2<f64>)> {
+        None
+    }
+
     /// Mean velocity and mean squared speed over the `n ≥ 1` points
     /// `from + (to − from) k / n`, `k = 0..n` (the start points of `n` equal segments), at
     /// time `t`: the sampled integrals of eq. (cost).
@@ -124,6 +131,18 @@ impl CurrentField for Current {
             Current::None => 0.0,
             // |v_x| ≤ 0.83 |vw_max|, |v_y| ≤ |vw_max|.
             Current::Wave { vw_max } => vw_max.abs() * (0.83f64.powi(2) + 1.0).sqrt(),
+        }
+    }
+
+    /// The wave field's `v_x` stays within `vw_max (0.8 ± 0.03)`: the flow never stops.
+    fn velocity_box(&self) -> Option<(Vector2<f64>, Vector2<f64>)> {
+        match *self {
+            Current::None => Some((Vector2::zeros(), Vector2::zeros())),
+            Current::Wave { vw_max } => {
+                let (a, b) = (0.77 * vw_max, 0.83 * vw_max);
+                let y = vw_max.abs();
+                Some((Vector2::new(a.min(b), -y), Vector2::new(a.max(b), y)))
+            }
         }
     }
 }
@@ -310,6 +329,45 @@ mod tests {
             Current::None.velocity_at(&Vector2::new(3.0, 4.0), 9.0),
             Vector2::zeros()
         );
+    }
+
+    #[test]
+    fn the_wave_field_stays_in_its_box_and_under_its_speed_bound() {
+        for c in [
+            Current::Wave { vw_max: 1.0 },
+            Current::Wave { vw_max: -3.0 },
+            Current::None,
+        ] {
+            let (lo, hi) = c.velocity_box().unwrap();
+            let mut seen_lo = Vector2::repeat(f64::INFINITY);
+            let mut seen_hi = Vector2::repeat(f64::NEG_INFINITY);
+            for i in 0..200 {
+                for j in 0..200 {
+                    let b = Vector2::new(i as f64 * 1.37 - 50.0, j as f64 * 2.11 - 80.0);
+                    let w = c.velocity_at(&b, 0.0);
+                    assert!(
+                        w.x >= lo.x - 1e-12 && w.x <= hi.x + 1e-12,
+                        "{c:?} at {b:?}: {w:?}"
+                    );
+                    assert!(
+                        w.y >= lo.y - 1e-12 && w.y <= hi.y + 1e-12,
+                        "{c:?} at {b:?}: {w:?}"
+                    );
+                    assert!(w.norm() <= c.max_speed() + 1e-12);
+                    seen_lo = seen_lo.inf(&w);
+                    seen_hi = seen_hi.sup(&w);
+                }
+            }
+            // And the box is no wider than the field (within the grid's sampling).
+            assert!(
+                (seen_lo - lo).amax() < 0.01 * (1.0 + lo.amax()),
+                "{c:?}: {seen_lo:?}"
+            );
+            assert!(
+                (seen_hi - hi).amax() < 0.01 * (1.0 + hi.amax()),
+                "{c:?}: {seen_hi:?}"
+            );
+        }
     }
 
     /// The trait's sampling loop, for comparison with the wave field's rotation.

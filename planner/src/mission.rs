@@ -17,7 +17,10 @@ use crate::stage::hovering::{AlternationReport, HOVER_EXCESS_TOLERANCE, HoverErr
 use models::array::{power, steering};
 use models::channel::{at_altitude, on_water};
 use models::signal::mrt_beam;
+use models::signal::mrt_sensing_snr;
+use models::thresholds::comm_power_for_distance;
 use models::uav_power::uav_propulsion_power;
+use models::usv_energy::least_usv_energy;
 use models::usv_energy::usv_slot_energy;
 use models::{CurrentField, Scenario};
 use rayon::prelude::*;
@@ -33,7 +36,7 @@ use std::time::Instant;
 /// and by up to 4.7% for clusters (P7 moves their USV), so a candidate a little above may
 /// still plan cheaper; figures are compared with figures too, so that a candidate planned
 /// first whose stages gain less than another's does not hide it. Its stages run under the
-/// cap, which abandons them by a lower bound (`remaining_bound`).
+/// cap, which abandons them by a lower bound (`StageBounds`).
 pub const SKIP_ABOVE: f64 = 0.03;
 
 /// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
@@ -546,53 +549,114 @@ fn affordable_lengths(
     }
 }
 
-/// A lower bound (J) on the energy of everything after flying stage `e`: the UAV's propulsion
-/// over the planned hover slots (at hover power); on each remaining flying leg of `N` slots
-/// over `Δ` between its hover points, the larger of `N δ min_v P(v)` (the UAV is airborne
-/// the whole leg, and no speed costs less than the least-power one) and `Δ min_v P(v)/v` (the
-/// least energy per metre), plus `N δ` times the least communication power (at distance `H`,
-/// the closest the USV can be); and the USV's energy on the remaining flying legs, whose
-/// durations are fixed: a leg of `N` slots over `Δ` costs at least
-/// `N δ α (max(0, ‖Δ‖/(N δ) − w_max))²` by convexity, `w_max` the current's top speed.
-fn remaining_bound(
-    scenario: &Scenario,
-    current: &dyn CurrentField,
-    hover: &HoverPlan,
-    probed: &[usize],
-    e: usize,
-) -> f64 {
-    let p = &scenario.params;
-    // Minima on a grid of speeds, less 1e-4 of them: a grid can miss the true minimum, but P
-    // is smooth and flat there (the miss is below 1e-5 at 0.05 m/s spacing).
-    let speeds = (1..=400).map(|i| p.v_uav_max * i as f64 / 400.0);
-    let per_metre = speeds
-        .clone()
-        .map(|v| uav_propulsion_power(p, v) / v)
-        .fold(f64::INFINITY, f64::min)
-        * (1.0 - 1e-4);
-    let least_power = speeds
-        .map(|v| uav_propulsion_power(p, v))
-        .fold(uav_propulsion_power(p, 0.0), f64::min)
-        * (1.0 - 1e-4);
-    let least_comm = models::thresholds::comm_power_for_distance(p, p.altitude);
-    let hovers: f64 = hover.points[e.min(hover.points.len())..]
-        .iter()
-        .zip(&probed[e.min(probed.len())..])
-        .map(|(h, x)| (h.hover_slots + x) as f64 * p.slot * p.hover_power())
-        .sum();
-    let w_max = current.max_speed();
-    let (mut uav, mut usv) = (0.0, 0.0);
-    for leg in e + 1..hover.flying_slots.len() {
-        let t = hover.flying_slots[leg] as f64 * p.slot;
-        let q_from = hover.points[leg - 1].position;
-        let q_to = hover.points.get(leg).map_or(scenario.end, |h| h.position);
-        uav += (t * least_power).max((q_to - q_from).norm() * per_metre) + t * least_comm;
-        let from = hover.points[leg - 1].usv_leave;
-        let to = hover.points.get(leg).map_or(scenario.end, |h| h.usv_arrive);
-        let excess = ((to - from).norm() / t - w_max).max(0.0);
-        usv += t * p.alpha * excess * excess;
+/// Lower bounds (J) on the energy of each stage of a hover plan, whatever P4 and P5 make of
+/// them (the stages' end points and lengths are fixed by the plan). A flying leg of `N` slots
+/// over `Δ` costs the UAV at least the larger of `N δ min_v P(v)` (it is airborne the whole
+/// leg, and no speed costs less than the least-power one) and `Δ min_v P(v)/v` (the least
+/// energy per metre), plus `N δ` times the least communication power (at distance `H`, the
+/// closest the USV can be); a hover of `N` slots costs the UAV `N δ` at hover power, `N δ`
+/// times the least link power at `H` (with the hovers' fading reserve, interference only adds)
+/// and, per target, the least energy of an MRT beam that meets Γ_s^total alone (interference
+/// only adds); and the USV, on a leg or a hover, at least [`least_usv_energy`] for its
+/// displacement and duration.
+struct StageBounds<'a> {
+    scenario: &'a Scenario,
+    current: &'a dyn CurrentField,
+    hover: &'a HoverPlan,
+    hover_params: models::Params,
+    least_power: f64,
+    per_metre: f64,
+    least_comm: f64,
+    least_hover_comm: f64,
+}
+
+impl<'a> StageBounds<'a> {
+    fn new(scenario: &'a Scenario, current: &'a dyn CurrentField, hover: &'a HoverPlan) -> Self {
+        let p = &scenario.params;
+        // Minima on a grid of speeds, less 1e-4 of them: a grid can miss the true minimum, but
+        // P is smooth and flat there (the miss is below 1e-5 at 0.05 m/s spacing).
+        let speeds = (1..=400).map(|i| p.v_uav_max * i as f64 / 400.0);
+        let per_metre = speeds
+            .clone()
+            .map(|v| uav_propulsion_power(p, v) / v)
+            .fold(f64::INFINITY, f64::min)
+            * (1.0 - 1e-4);
+        let least_power = speeds
+            .map(|v| uav_propulsion_power(p, v))
+            .fold(uav_propulsion_power(p, 0.0), f64::min)
+            * (1.0 - 1e-4);
+        let hp = hover_params(scenario);
+        let least_comm = comm_power_for_distance(p, p.altitude);
+        // The hovers' link: noise σ_h² (with the reserve) where the flying legs' has σ_c².
+        let least_hover_comm = least_comm * hp.noise_hover() / p.noise_comm();
+        Self {
+            scenario,
+            current,
+            hover,
+            hover_params: hp,
+            least_power,
+            per_metre,
+            least_comm,
+            least_hover_comm,
+        }
     }
-    hovers + uav + usv
+
+    /// Flying leg `leg` (0 from the start, the last to the end point).
+    fn leg(&self, leg: usize) -> f64 {
+        let (s, h) = (self.scenario, self.hover);
+        let p = &s.params;
+        let t = h.flying_slots[leg] as f64 * p.slot;
+        let (q_from, b_from) = match leg {
+            0 => (s.start, s.start),
+            _ => (h.points[leg - 1].position, h.points[leg - 1].usv_leave),
+        };
+        let (q_to, b_to) = h
+            .points
+            .get(leg)
+            .map_or((s.end, s.end), |x| (x.position, x.usv_arrive));
+        let uav = (t * self.least_power).max((q_to - q_from).norm() * self.per_metre);
+        uav + t * self.least_comm + least_usv_energy(p, self.current, &(b_to - b_from), t)
+    }
+
+    /// Hover `e`, `extra` slots longer than planned.
+    fn hover(&self, e: usize, extra: usize) -> f64 {
+        let (s, point) = (self.scenario, &self.hover.points[e]);
+        let p = &s.params;
+        let n = (point.hover_slots + extra) as f64;
+        let q = at_altitude(p, &point.position);
+        let sensing: f64 = point
+            .targets
+            .iter()
+            .map(|&k| {
+                let d = models::signal::distance(&q, &s.targets[k]);
+                p.gamma_s_total() / mrt_sensing_snr(&self.hover_params, 1.0, d)
+            })
+            .sum();
+        let usv = least_usv_energy(
+            p,
+            self.current,
+            &(point.usv_leave - point.usv_arrive),
+            n * p.slot,
+        );
+        p.slot * (n * (p.hover_power() + self.least_hover_comm) + sensing) + usv
+    }
+
+    /// Everything after flying stage `e`: hovers `e..` (with their `probed` extra slots) and
+    /// flying legs `e + 1..`.
+    fn after(&self, e: usize, probed: &[usize]) -> f64 {
+        let hovers: f64 = (e..self.hover.points.len())
+            .map(|h| self.hover(h, probed[h]))
+            .sum();
+        let legs: f64 = (e + 1..self.hover.flying_slots.len())
+            .map(|leg| self.leg(leg))
+            .sum();
+        hovers + legs
+    }
+
+    /// The whole plan.
+    fn total(&self, probed: &[usize]) -> f64 {
+        self.leg(0) + self.after(0, probed)
+    }
 }
 
 /// Pushes the slots of a flying stage.
@@ -728,6 +792,18 @@ pub fn plan_stages_capped(
         }
     };
     let t_stages = Instant::now();
+    let bounds = StageBounds::new(scenario, current, &hover);
+    // Under a cap, a plan that cannot end below it is not planned at all.
+    if let Some(cap) = cap_j {
+        let least = bounds.total(&probed);
+        if least > cap {
+            return Err(PlanError::Abandoned {
+                stage: 0,
+                energy_kj: least / 1e3,
+                cap_kj: cap / 1e3,
+            });
+        }
+    }
     let hover_params = hover_params(scenario);
     let e_count = hover.points.len();
     // Stage `2e` is flying stage e, `2e + 1` hover e.
@@ -858,10 +934,11 @@ pub fn plan_stages_capped(
             }),
             _ => None,
         };
+        // `spent` counts hover e at its probed length; lengthened, at the new one.
         let lengthened = |extra: usize| {
             over(
                 e,
-                spent + (extra - probed[e]) as f64 * p.slot * p.hover_power(),
+                spent - bounds.hover(e, probed[e]) + bounds.hover(e, extra),
             )
         };
         if cap_j.is_some() && early[job].is_none() {
@@ -910,7 +987,7 @@ pub fn plan_stages_capped(
             Solved::Flying(sol, ms) => {
                 flying_slots(scenario, current, e, &sol, first_n, &mut slots);
                 spent = slots.iter().map(|s| s.energy_j.total()).sum::<f64>()
-                    + remaining_bound(scenario, current, &hover, &probed, e);
+                    + bounds.after(e, &probed);
                 if let Some(err) = over(e, spent) {
                     return Err(err);
                 }
@@ -1242,13 +1319,35 @@ mod tests {
     }
 
     #[test]
-    fn the_remaining_bound_is_below_what_the_plan_spends() {
-        for name in ["paper-default", "wave3", "k32"] {
-            let s = scenarios::builtin(name).unwrap().scenario;
-            let m = plan(&s).unwrap();
-            let mut extra = vec![0; m.hover.points.len()];
-            for r in m.stages.iter().filter(|r| r.mode == Mode::Hovering) {
-                extra[r.stage] = r.extra_hover_slots;
+    fn the_stage_bounds_are_below_what_each_stage_spends() {
+        let mut faded = scenarios::builtin("paper-default").unwrap().scenario;
+        faded.truth.fading = true;
+        assert!(faded.hover_link_reserve_db() > 0.0);
+        let mut cases: Vec<(String, Scenario)> = ["paper-default", "wave3", "wave-3", "k32"]
+            .iter()
+            .map(|n| (n.to_string(), scenarios::builtin(n).unwrap().scenario))
+            .collect();
+        cases.push(("paper-default with the fading reserve".into(), faded));
+        for (name, s) in &cases {
+            let m = plan(s).unwrap();
+            // The kept plan's hovers already hold the slots the stages added.
+            let none = vec![0; m.hover.points.len()];
+            let bounds = StageBounds::new(s, &s.current, &m.hover);
+            let spent = |mode: Mode, stage: usize| -> f64 {
+                m.plan
+                    .slots
+                    .iter()
+                    .filter(|x| x.mode == mode && x.stage == stage)
+                    .map(|x| x.energy_j.total())
+                    .sum()
+            };
+            for leg in 0..m.hover.flying_slots.len() {
+                let (bound, real) = (bounds.leg(leg), spent(Mode::Flying, leg));
+                assert!(bound <= real, "{name}, leg {leg}: {bound} J > {real} J");
+            }
+            for e in 0..m.hover.points.len() {
+                let (bound, real) = (bounds.hover(e, 0), spent(Mode::Hovering, e));
+                assert!(bound <= real, "{name}, hover {e}: {bound} J > {real} J");
             }
             for e in 0..m.hover.flying_slots.len() {
                 let after: f64 = m
@@ -1258,7 +1357,7 @@ mod tests {
                     .filter(|x| x.stage > e || (x.stage == e && x.mode == Mode::Hovering))
                     .map(|x| x.energy_j.total())
                     .sum();
-                let bound = remaining_bound(&s, &s.current, &m.hover, &extra, e);
+                let bound = bounds.after(e, &none);
                 assert!(
                     bound <= after,
                     "{name}, after stage {e}: {bound} J > {after} J"
@@ -1269,6 +1368,12 @@ mod tests {
                     "{name}, after stage {e}: {bound} J of {after} J"
                 );
             }
+            let total = bounds.total(&none);
+            assert!(total <= m.plan.energy_kj.total * 1e3, "{name}: {total} J");
+            assert!(
+                total >= 0.6 * m.plan.energy_kj.total * 1e3,
+                "{name}: {total} J"
+            );
         }
     }
 

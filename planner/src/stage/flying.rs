@@ -39,6 +39,12 @@ use nalgebra::Vector2;
 /// the merit function.
 pub const PENALTY: f64 = 1e5;
 
+/// Widest loop (m) of a loitering start ([`FlyingStage::loitering_initial`]) on a long leg.
+/// Three loops over a long slow leg are hundreds of metres wide, far from the USV, and the SCA
+/// took an iteration per few tens of metres to pull them in (measured: a 3 m/s leg of 400
+/// slots in 9 iterations, 100 slots in 3).
+pub const LOOP_RADIUS: f64 = 40.0;
+
 /// Largest number of SCA iterations of P4.
 pub const MAX_ITERATIONS: usize = 30;
 
@@ -190,9 +196,21 @@ impl FlyingStage<'_> {
         };
         let perp = Vector2::new(-dir.y, dir.x);
         let mut best = (self.merit(&straight), straight.clone());
-        // One to three loops (smaller ones stay closer to the USV), either way round.
-        for loops in 1..=3 {
-            let radius = extra.sqrt() / (std::f64::consts::TAU * loops as f64);
+        // One to three loops (smaller ones stay closer to the USV), either way round; on a
+        // long leg, where three loops would be wider than LOOP_RADIUS, also as many loops as
+        // keep each that wide or half as wide.
+        let radius_of = |loops: usize| extra.sqrt() / (std::f64::consts::TAU * loops as f64);
+        let mut counts = vec![1, 2, 3];
+        if radius_of(3) > LOOP_RADIUS {
+            for r in [LOOP_RADIUS, 0.5 * LOOP_RADIUS] {
+                let loops = (extra.sqrt() / (std::f64::consts::TAU * r)).ceil() as usize;
+                if loops > 3 && loops < self.slots / 2 && !counts.contains(&loops) {
+                    counts.push(loops);
+                }
+            }
+        }
+        for loops in counts {
+            let radius = radius_of(loops);
             for sense in [1.0, -1.0] {
                 let mut x = straight.clone();
                 for i in 1..self.slots {
