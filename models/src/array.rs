@@ -3,14 +3,14 @@
 //! A uniform linear array with half-wavelength spacing, `d = λ/2`:
 //! `a_m = exp(j 2π m (d/λ) cos φ) = exp(j π m cos φ)`, `m = 0..M-1`.
 //! For the paper's array (vertical axis) `cos φ = H / ‖q − p‖`, so the response depends only on
-//! the distance from the UAV (SPEC.md section 7). The optional horizontal array uses the direction
-//! cosine along the x axis instead.
+//! the distance from the UAV (`docs/model.md` §3, §19). The optional horizontal array uses the
+//! direction cosine along the x axis instead.
 //!
 //! The optional planar array (`x` by `y` elements at `λ/2` in the horizontal plane, facing down)
 //! has `a_{i + x j} = exp(j π (i u_x + j u_y))` for `i = 0..x-1`, `j = 0..y-1`, where `u` is the
 //! unit vector from the UAV to the point: it resolves azimuth and elevation. With `y = 1` it is
 //! the horizontal ULA. Every geometry's entries have unit modulus, so `‖a‖² = M` and the MRT and
-//! MRC gains `M` and `M²` of SPEC.md section 1 hold for all of them.
+//! MRC gains `M` and `M²` of `docs/model.md` §5 and §16 hold for all of them.
 
 use crate::params::ArrayGeometry;
 use nalgebra::{DVector, Vector3};
@@ -179,7 +179,7 @@ mod tests {
     #[test]
     fn planar_array_resolves_two_targets_at_one_distance() {
         // Four targets 80 m from the hover point in four directions: one distance, so the
-        // paper's vertical array sees one steering vector (SPEC.md section 7), the horizontal
+        // paper's vertical array sees one steering vector (docs/model.md §19), the horizontal
         // ULA cannot tell +y from −y, and the planar array separates every pair.
         let uav = Vector3::new(150.0, 150.0, 100.0);
         let targets = [

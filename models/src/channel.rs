@@ -19,7 +19,7 @@ pub fn at_altitude(params: &Params, p: &Vector2<f64>) -> Vector3<f64> {
 
 /// Communication channel UAV → USV, eq. (Ch): `h_c = ρ0 ι / d² · a(q, b)`.
 ///
-/// `fading` is the small-scale coefficient ι (1 when planning, SPEC.md section 1).
+/// `fading` is the small-scale coefficient ι (1 when planning, `docs/model.md` §4, §14).
 pub fn comm_channel(
     params: &Params,
     uav: &Vector3<f64>,

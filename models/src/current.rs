@@ -2,7 +2,7 @@
 //!
 //! [`CurrentField`] is what every consumer sees: the planner evaluates the scenario's model, the
 //! simulator may use a different "truth" field. The paper's wave-like field (Alvarez et al. 2004,
-//! Section VI; SPEC.md section 4) is [`Current::Wave`].
+//! Section VI; `docs/model.md` §11) is [`Current::Wave`].
 
 use crate::fading::{
     ChannelState, DEFAULT_CSI_NMSE_DB, DEFAULT_OUTAGE_PROBABILITY, DEFAULT_RICIAN_K_DB, LinkModel,

@@ -1,8 +1,8 @@
 //! The system model of the ISAC UAV-USV joint inspection paper (Section II), with the decisions
-//! of `SPEC.md`: parameters, the array response, communication and sensing channels, SNR and rate
-//! in flying and hovering mode, the distance thresholds `D_c` and `D_s`, UAV and USV power and
-//! energy, the water current, obstacles, the link's small-scale fading and what the replanner
-//! knows of it, and the [`Scenario`] type.
+//! of `docs/model.md`: parameters, the array response, communication and sensing channels, SNR
+//! and rate in flying and hovering mode, the distance thresholds `D_c` and `D_s`, UAV and USV
+//! power and energy, the water current, obstacles, the link's small-scale fading and what the
+//! replanner knows of it, and the [`Scenario`] type.
 //!
 //! Nothing here calls a solver. The planner, the verifier and the simulator all evaluate the
 //! model through these functions, so that they agree by construction.

@@ -1,8 +1,8 @@
-//! The parameter set of the system model (paper Table I, completed by SPEC.md section 2).
+//! The parameter set of the system model (paper Table I, completed as `docs/model.md` §2 says).
 //!
 //! All quantities are SI units; a name ending in `_db` or `_dbm` is in decibels. The linear
 //! values the formulas use come from the accessor methods ([`Params::rho0`], [`Params::beta`],
-//! [`Params::noise_comm`], ...), so that the conversion rule of SPEC.md section 1 lives in one
+//! [`Params::noise_comm`], ...), so that the conversion rule of `docs/model.md` §1 lives in one
 //! place: a gain in dBm is read as the *amplitude* `10^(x/10) * 1e-3`, a noise power in dBm as
 //! watts, an SNR in dB as a power ratio.
 
@@ -27,7 +27,7 @@ pub struct ParamError {
 #[serde(rename_all = "kebab-case")]
 pub enum ArrayGeometry {
     /// The paper's array: the steering vector depends only on `cos(phi) = H / dist`
-    /// (a vertical ULA). Targets at the same distance cannot be separated (SPEC.md section 7).
+    /// (a vertical ULA). Targets at the same distance cannot be separated (`docs/model.md` §19).
     #[default]
     Vertical,
     /// A ULA along the x axis: the phase depends on the direction cosine `dx / dist`, which
@@ -137,7 +137,7 @@ pub struct Params {
 }
 
 impl Default for Params {
-    /// The paper's Table I with the missing constants of SPEC.md section 2.
+    /// The paper's Table I with the missing constants of `docs/model.md` §2.
     fn default() -> Self {
         Self {
             altitude: 100.0,

@@ -7,8 +7,8 @@ use crate::thresholds::{comm_distance, sensing_distance_for};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-/// One inspection mission: parameters, start and end (shared by both vehicles, SPEC.md 5),
-/// targets `t_k`, obstacles `t̃_k'` and the current model the planner sees.
+/// One inspection mission: parameters, start and end (shared by both vehicles,
+/// `docs/model.md` §13), targets `t_k`, obstacles `t̃_k'` and the current model the planner sees.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     /// Scenario name (`wave3`, ...).

@@ -3,7 +3,7 @@
 //! interference (sen121).
 //!
 //! The planner, the verifier and the simulator all evaluate S&C performance with these
-//! functions (SPEC.md section 1).
+//! functions (`docs/model.md` §15).
 
 use crate::array::{CVector, inner, power, steering};
 use crate::channel::{on_water, sensing_amplitude};
@@ -85,14 +85,14 @@ pub fn mrc_combiner(a: &CVector) -> CVector {
 }
 
 /// Distance-only closed form of the flying SNR with an MRT beam of power `p` at 3-D distance `d`:
-/// `ρ ρ0² |ι|² M p / (σ_c² d⁴)` (SPEC.md section 1).
+/// `ρ ρ0² |ι|² M p / (σ_c² d⁴)` (`docs/model.md` §5, §16).
 pub fn mrt_comm_snr(params: &Params, beam_power: f64, distance: f64, fading_gain: f64) -> f64 {
     params.duty() * params.rho0().powi(2) * fading_gain * params.antennas as f64 * beam_power
         / (params.noise_comm() * distance.powi(4))
 }
 
 /// Distance-only closed form of the sensing SNR with MRT beam and MRC combiner, no interference:
-/// `ρ η β² p M² / (16 π σ_s² d⁴)` (SPEC.md section 1; M squared, not M).
+/// `ρ η β² p M² / (16 π σ_s² d⁴)` (`docs/model.md` §16; M squared, not M).
 pub fn mrt_sensing_snr(params: &Params, beam_power: f64, distance: f64) -> f64 {
     let m = params.antennas as f64;
     params.duty() * params.rcs * params.beta().powi(2) * beam_power * m * m

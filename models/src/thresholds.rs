@@ -1,5 +1,5 @@
 //! Distance thresholds `D_c` and `D_s`, obtained by inverting the signal model of
-//! [`crate::signal`] (SPEC.md section 1). The paper's closed forms (comconstraint) and
+//! [`crate::signal`] (`docs/model.md` §6, §16). The paper's closed forms (comconstraint) and
 //! (sensingconstraint) are not consistent with its own channel model; these are.
 
 use crate::params::Params;

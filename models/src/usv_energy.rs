@@ -1,5 +1,5 @@
 //! USV energy, eq. (h111): the hull works against the water at the velocity relative to the
-//! current, `P = α ‖v_usv − v_w(b)‖²` (α in kg/s, so the term is a power in W; SPEC.md section 3).
+//! current, `P = α ‖v_usv − v_w(b)‖²` (α in kg/s, so the term is a power in W; `docs/model.md` §9).
 
 use crate::current::CurrentField;
 use crate::params::Params;

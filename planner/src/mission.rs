@@ -137,7 +137,7 @@ pub struct StageReport {
     /// P5's alternation report (hovers).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub alternation: Option<AlternationReport>,
-    /// Slots added to the hover as a last resort (SPEC.md section 7).
+    /// Slots added to the hover as a last resort (`docs/model.md` §21).
     pub extra_hover_slots: usize,
     /// Wall-clock time (ms).
     pub solve_ms: f64,
@@ -225,7 +225,7 @@ pub fn plan_with_progress(
         &HoverOptions::default(),
         progress,
     )?;
-    // P3 ignores the sensing beams' interference with the link (SPEC.md section 7), so hovers
+    // P3 ignores the sensing beams' interference with the link (docs/model.md §21), so hovers
     // it plans too short are lengthened by the stages; the P6 probe finds most of that cheaply
     // and, added to P3's estimate, ranks the candidates far closer to their planned energies.
     // Probing only adds, so candidates are probed in order of P3's estimate (as many at a time

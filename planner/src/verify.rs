@@ -1,5 +1,5 @@
 //! The independent constraint verifier: re-evaluates every constraint of (P1) from a plan's
-//! positions and beams using `models` only, and recomputes the energy (SPEC.md section 3).
+//! positions and beams using `models` only, and recomputes the energy (`docs/model.md` §10).
 //! It never looks at the solvers' own numbers.
 
 use crate::plan::{EnergyKj, EnergySplit, Mode, Plan};

@@ -2,7 +2,7 @@
 //! array geometries, each with the paper's statement and numbers beside ours and whether it
 //! holds.
 //!
-//! The paper's array (a vertical ULA, SPEC.md section 7) sees only the distance to a point, so
+//! The paper's array (a vertical ULA, `docs/model.md` §3) sees only the distance to a point, so
 //! targets at one distance cannot be separated and the proposed method's clusters lose their
 //! point; with an array that resolves azimuth (horizontal ULA, planar arrays) they come back.
 //! This module says, row by row, which of the paper's claims follow from its model and which
@@ -45,7 +45,7 @@ pub struct ArrayCase {
 
 /// The arrays of the study: the paper's vertical ULA, the horizontal ULA and a planar array of
 /// the same four elements, and a bigger planar array of sixteen. The channel gains stay those of
-/// the base scenario, so the 4x4 array's sensing reach `D_s ∝ √M` doubles (SPEC.md section 1).
+/// the base scenario, so the 4x4 array's sensing reach `D_s ∝ √M` doubles (`docs/model.md` §6).
 pub const ARRAYS: [ArrayCase; 4] = [
     ArrayCase {
         name: "vertical",

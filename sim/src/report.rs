@@ -150,7 +150,7 @@ pub fn mission_table(m: &planner::Mission, r: &planner::VerifyReport) -> String 
     if extra > 0 {
         let _ = writeln!(
             out,
-            "recovery: {extra} hover slots added where P6 could not meet p_max in the planned hover (SPEC.md 7)"
+            "recovery: {extra} hover slots added where P6 could not meet p_max in the planned hover (docs/model.md §21)"
         );
     }
     if !m.candidates.is_empty() {

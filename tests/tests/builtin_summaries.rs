@@ -1,5 +1,5 @@
 //! Cross-crate: every built-in scenario loads through the simulator's loader, validates in the
-//! model, and its terminal summary reports the distance thresholds the SPEC pins.
+//! model, and its terminal summary reports the distance thresholds `docs/model.md` §6 pins.
 
 use sim::cli::ScenarioArgs;
 

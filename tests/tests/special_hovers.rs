@@ -1,4 +1,4 @@
-//! Hovers the paper's array makes hard (SPEC.md section 7) plan and verify end to end. (The
+//! Hovers the paper's array makes hard (`docs/model.md` §19, §20) plan and verify end to end. (The
 //! USV starting at a target's distance is pinned at the stage level, in
 //! `planner::stage::hovering`'s tests.)
 

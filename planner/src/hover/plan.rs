@@ -131,7 +131,7 @@ impl Prepared {
     /// and P3 started on the circles of those radii.
     ///
     /// Why: P3's hover model (timeconstraint, A.II) ignores the beams' interference, and P6
-    /// often needs a longer hover than P3 plans (SPEC.md section 7): on `paper-default` every
+    /// often needs a longer hover than P3 plans (`docs/model.md` §21): on `paper-default` every
     /// hover took two slots where P3 planned one. Planned with the hover lengths the stages
     /// will fly, P3 times the legs and places the USV for them (measured: 0.9-2.5 kJ lower on
     /// each of 11 `paper-default` layouts, 3.2% in sum, and its estimate then within 1.5% of

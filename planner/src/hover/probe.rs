@@ -1,4 +1,4 @@
-//! The P6 probe of a hover plan (SPEC.md section 7): P3's hover model (timeconstraint, A.III)
+//! The P6 probe of a hover plan (`docs/model.md` §21): P3's hover model (timeconstraint, A.III)
 //! ignores the sensing beams' interference with the link, so P6 often needs a hover longer
 //! than P3 planned. For each hover, the probe finds the fewest slots to add so that P6 alone,
 //! on the USV's starting path, meets the budget. Hover selection scores its candidates with it

@@ -108,7 +108,7 @@ pub struct RefineInput<'a> {
     pub link_reserve: f64,
     /// Per hover point, the least horizontal distance kept from each of its targets, or `None`.
     /// Set when the USV waits under the UAV (stand-off 0): then the targets must sit at another
-    /// elevation than the USV (SPEC.md section 7); see [`SEPARATION`].
+    /// elevation than the USV (`docs/model.md` §20); see [`SEPARATION`].
     pub separation: Vec<Option<f64>>,
     /// Starting hover positions (the centroids, or points that satisfy the separation).
     pub start_hover: Vec<Vector2<f64>>,

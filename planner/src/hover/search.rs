@@ -4,9 +4,9 @@
 //! [`NEAR_ABOVE`] m of it, or free) and whether P3 plans the hover lengths that P6 needs
 //! ([`super::plan::Prepared::probed`]). Algorithm 1 fixes the partition from its least
 //! covering `E_in`; which partition is cheapest depends on the scenario and the array (under
-//! SPEC.md's model a big cluster needs a long hover: the sensing SNR falls as `d⁴`, the targets
-//! share `p_s`, and P6's interference lengthens the hover beyond P3's estimate, SPEC.md
-//! section 7), so the search looks at all of them:
+//! the model of `docs/model.md` a big cluster needs a long hover: the sensing SNR falls as `d⁴`
+//! (§5), the targets share `p_s`, and P6's interference lengthens the hover beyond P3's
+//! estimate, §21), so the search looks at all of them:
 //!
 //! 1. **Family.** Every clustering of [`super::cluster::family`]: Algorithm 1 at every cluster
 //!    count `E` and every capacity up to Z, and one hover point per target. A smaller Z gives

@@ -2,10 +2,10 @@
 //!
 //! Not in the paper. P3 ignores sensing interference (assumption A.III) and would park the USV
 //! right under the hovering UAV; but with the paper's array the steering vector depends only on
-//! the distance from the UAV (SPEC.md section 7), and near the nadir every point looks the same
+//! the distance from the UAV (`docs/model.md` §3), and near the nadir every point looks the same
 //! (`cos φ ≈ 1 − r²/2H²`), so sensing a target near the hover point while the USV sits there
-//! costs hundreds of watts. SPEC.md's measurements show the fix: the USV must keep away from the
-//! sensed targets' elevation.
+//! costs hundreds of watts. The measurements of `docs/model.md` §20 show the fix: the USV must
+//! keep away from the sensed targets' elevation.
 //!
 //! This module picks, per hover point, the horizontal UAV-USV distance `r` that minimizes a
 //! closed-form estimate of the hover's radiated energy: the least MRT communication power at

@@ -9,18 +9,18 @@
 //! The paper states P6 as an SDR. With rank-one sensing channels `H_k = c_k a_k a_kᴴ` (whose
 //! optimal receive combiner is MRC, giving the effective channel `sqrt(M) c_k a_k`) and a
 //! single-antenna USV it is a min-power SINR-constrained downlink problem, for which the SOCP
-//! reformulation is exact (Bengtsson-Ottersten, Wiesel-Eldar-Shamai; SPEC.md section 5): since
+//! reformulation is exact (Bengtsson-Ottersten, Wiesel-Eldar-Shamai; `docs/model.md` §22): since
 //! every beam's phase is free, `gᵢᴴ bᵢ` may be taken real and non-negative, and
 //! `|gᵢᴴ bᵢ|²/γᵢ ≥ Σ_{j∈Sᵢ} |gᵢᴴ b_j|² + 1` becomes
 //! `Re(gᵢᴴ bᵢ) / sqrt(γᵢ) ≥ ‖(gᵢᴴ b_j)_{j ∈ Sᵢ}, 1‖`, `Im(gᵢᴴ bᵢ) = 0`, where `Sᵢ` is
 //! the set of beams that interfere at receiver i (all sensing beams at the USV; the other sensing
 //! beams at a target, whose echo of the communication beam is cancelled).
 //!
-//! Every channel is normalized by its noise (SPEC.md section 7: raw gains are ~1e-12), so the
+//! Every channel is normalized by its noise (`docs/model.md` §18: raw gains are ~1e-12), so the
 //! noise term is 1 and the numbers are O(1)–O(100).
 //!
 //! The budget may be *soft*: `Σ power ≤ p_max + e`, `e ≥ 0`, with `e` penalized. That is the
-//! feasibility phase of the P5 alternation (minimize the budget excess first, SPEC.md section 7).
+//! feasibility phase of the P5 alternation (minimize the budget excess first, `docs/model.md` §21).
 //! The solution also returns the derivative of the optimal value with respect to the USV
 //! position, from the duals of the communication constraint (envelope theorem), which the USV
 //! step (P7) uses as the price of moving.
@@ -369,7 +369,7 @@ mod tests {
     use models::thresholds::comm_power_for_distance;
 
     fn spec_params() -> Params {
-        Params::default() // beta 14.8 dBm, as in SPEC.md section 7's measurements
+        Params::default() // beta 14.8 dBm, as in the measurements of docs/model.md §20
     }
 
     #[test]
@@ -387,7 +387,7 @@ mod tests {
                 Some((Vector2::new(-20.0, 70.0), 5.0)),
             ),
             (Vector2::new(50.0, 0.0), Some((Vector2::new(0.0, 0.0), 2.0))),
-            // Next to the target: hundreds of watts (SPEC.md section 7).
+            // Next to the target: hundreds of watts (docs/model.md §20).
             (
                 Vector2::new(-10.0, 0.0),
                 Some((Vector2::new(0.0, 0.0), 2.0)),
@@ -522,7 +522,7 @@ mod tests {
 
     #[test]
     fn spec_table_of_sensing_power_next_to_the_usv() {
-        // SPEC.md section 7: UAV at (150, 150, 100), target and USV on opposite sides,
+        // docs/model.md §20: UAV at (150, 150, 100), target and USV on opposite sides,
         // per-slot sensing SINR 2; total radiated power (W).
         let p = spec_params();
         let q = Vector2::new(150.0, 150.0);
@@ -543,7 +543,7 @@ mod tests {
             let s = solve_slot(&p, &uav, &usv, &[t], Budget::Soft { penalty: 1e3 }).unwrap();
             assert!(
                 (s.power - want).abs() < 0.02 * want + 0.05,
-                "USV {usv_off} m, target {target_off} m: {} W vs SPEC {want} W",
+                "USV {usv_off} m, target {target_off} m: {} W vs {want} W (docs/model.md §20)",
                 s.power
             );
         }
@@ -562,7 +562,7 @@ mod tests {
         };
         assert!(solve_slot(&p, &uav, &usv, &[t], Budget::Hard).is_err());
         let s = solve_slot(&p, &uav, &usv, &[t], Budget::Soft { penalty: 1e3 }).unwrap();
-        // SPEC.md: 328 W.
+        // docs/model.md §20: 328 W.
         assert!((s.power - 328.0).abs() < 0.03 * 328.0, "{}", s.power);
         assert!(s.excess > 300.0);
     }

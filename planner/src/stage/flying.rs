@@ -6,7 +6,7 @@
 //! only its power `p_c[n]` remains. Variables: `q[n]`, `b[n]`, `p_c[n]`. Objective: the team's
 //! energy, UAV propulsion (fly11) + radiated `p_c[n]` + USV (h111).
 //!
-//! The paper calls P4 convex; it is not (SPEC.md section 5). Here:
+//! The paper calls P4 convex; it is not (`docs/model.md` §23). Here:
 //! * the rate constraint (p0-1) with MRT is `d[n]⁴ ≤ K p_c[n]`, i.e. `‖q − b‖² + H² ≤ sqrt(K p_c)`
 //!   with `K = ρ ρ0² M / (σ_c² (2^Γ_c − 1))`: convex as written (a convex function below a concave
 //!   one), exact, no approximation;

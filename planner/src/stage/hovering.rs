@@ -7,11 +7,11 @@
 //! propulsion is constant). Steps are accepted only when it decreases (a trust-region
 //! alternation), so the result is never worse than the first P6 on the initial path.
 //!
-//! When P6 cannot meet `p_max` on the current path (common, SPEC.md section 7), the stage does not
-//! fail: the budget is soft with a large penalty on the excess, so the first iterations minimize
-//! the excess and P7 moves the USV where the beams are cheaper. If an excess remains, the schedule
-//! is recomputed on the final path and the alternation rerun; only then does the caller lengthen
-//! the hover by whole slots (the last resort), and the plan says so.
+//! When P6 cannot meet `p_max` on the current path (common, `docs/model.md` §20 and §21), the
+//! stage does not fail: the budget is soft with a large penalty on the excess, so the first
+//! iterations minimize the excess and P7 moves the USV where the beams are cheaper. If an excess
+//! remains, the schedule is recomputed on the final path and the alternation rerun; only then
+//! does the caller lengthen the hover by whole slots (the last resort), and the plan says so.
 
 use super::beams::{Budget, SlotBeams, solve_slot};
 use super::schedule::{NeedMoreSlots, schedule};
@@ -459,8 +459,8 @@ mod tests {
 
     #[test]
     fn the_feasibility_phase_recovers_a_bad_start() {
-        // The USV starts right under the UAV next to a target below it (SPEC.md 7: hundreds of
-        // watts) and its starting paths stay within 50 m, too close for any split of the
+        // The USV starts right under the UAV next to a target below it (docs/model.md §20:
+        // hundreds of watts) and its starting paths stay within 50 m, too close for any split of the
         // requirement over 8 slots: the soft budget lets P7 move it away, and the alternation
         // never goes uphill.
         let p = params();

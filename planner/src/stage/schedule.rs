@@ -2,12 +2,12 @@
 //! requirement (p0-9), the combinatorial half of (P6).
 //!
 //! With the paper's array the steering vector depends only on the distance from the UAV
-//! (SPEC.md section 7), so two targets at (nearly) the same distance cannot both reach a sensing
-//! SINR above 1 in one slot: they must be sensed in different slots. Targets whose steering
+//! (`docs/model.md` §3, §19), so two targets at (nearly) the same distance cannot both reach a
+//! sensing SINR above 1 in one slot: they must be sensed in different slots. Targets whose steering
 //! vectors correlate above [`MAX_TARGET_CORRELATION`] conflict; a greedy colouring of the
 //! conflict graph gives groups that may share a slot, and each group gets a share of the hover's
 //! slots (at least one), preferring the slots where the USV's steering vector is least correlated
-//! with the group's (sensing beams must keep away from the USV's elevation, SPEC.md section 7).
+//! with the group's (sensing beams must keep away from the USV's elevation, `docs/model.md` §20).
 //! A target alone in its group is alone in its slots, where P6's least power is affine in the
 //! SINR requirement ([`super::beams::single_target_power`]): its requirement is split so that
 //! every slot that senses it radiates the same power, the least common level that delivers it.
@@ -259,7 +259,7 @@ mod tests {
 
     #[test]
     fn equidistant_targets_are_time_shared() {
-        // Four targets 80 m from the hover point: identical steering vectors (SPEC.md 7).
+        // Four targets 80 m from the hover point: identical steering vectors (docs/model.md §19).
         let p = Params::default();
         let q = Vector2::new(150.0, 150.0);
         let t: Vec<(usize, Vector2<f64>, f64)> =
