@@ -528,3 +528,6 @@ pub fn check_unique(defs: &[Definition]) -> Result<(), LoadError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod keys;
