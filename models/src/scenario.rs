@@ -36,7 +36,7 @@ pub struct Scenario {
 }
 
 /// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
-/// defaults are the method the benchmarks and the README's figures measure.
+/// defaults are the method the benchmarks and the figures of `docs/results.md` measure.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerChoices {
@@ -54,8 +54,8 @@ pub struct PlannerChoices {
     /// `[0, MAX_HOVER_POWER_HEADROOM]`. When not given, [`Scenario::hover_power_headroom`]
     /// resolves it: [`DEFAULT_HOVER_POWER_HEADROOM`] without a link reserve, 0 with one (the
     /// reserve covers the replanner's link margin). A larger one is a cruder fading reserve:
-    /// the hovers grow longer and the closed loop meets the link in more slots (the README's
-    /// Monte Carlo section measures both).
+    /// the hovers grow longer and the closed loop meets the link in more slots (`docs/results.md`,
+    /// "Monte Carlo by channel state", and `CHANGELOG.md` measure both).
     pub hover_power_headroom: Option<f64>,
     /// Fading reserve (dB) of the hovers' link: the offline hovers plan the UAV-USV link with
     /// its noise raised by this much, so that a hover slot still closes the link with all of

@@ -2,9 +2,9 @@
 //! written by `sim findings --quick --out <dir>`: the default layout, each sweep at its ends)
 //! holds again, for each array. The direction is pinned, not the digits. The full table
 //! (`docs/findings.json`, five and three layouts) takes minutes in release and is not re-run
-//! here; its rows that hold on the means but not on the default layout alone are named in the
-//! README. After a planner change, regenerate both tables (README, "The paper's findings under
-//! four arrays") and these tests pin whatever holds then.
+//! here; its rows that hold on the means but not on the default layout alone are checked by the
+//! last test. After a planner change, regenerate both tables (`docs/studies.md`, "Findings under
+//! four arrays", has the commands) and these tests pin whatever holds then.
 
 use sim::findings::{ArrayCase, Config, Finding, holding_rows, measure, table};
 mod common;
@@ -98,7 +98,8 @@ fn the_rows_that_hold_on_the_means_alone_hold_again() {
             }
         }
     }
-    // Two such rows were measured (README, "The paper's findings under four arrays").
+    // Two such rows (planar 2x2 `proposed-cheapest` and `k-time`) at the findings runs of
+    // 90ecd34 and c7525e6 (`docs/results.md`).
     assert!(
         checked >= 2,
         "only {checked} rows of the full table checked"

@@ -1,8 +1,10 @@
 //! `sim sweep`: the CSV re-plots to the figure the sweep drew, the paper's Section VI trends hold
 //! on small sweeps, and bad input is exit code 2.
 //!
-//! The trends were measured in release first (see the README's "Sweeps" section); each test runs
-//! the fewest plans that show its trend on the default layout.
+//! The trends were measured in release first (the current figures are in `docs/results.md`,
+//! "The sweeps"); each test runs the fewest plans that show its trend on the default layout. The
+//! figures in the tests' comments are those of commit bbef098 (2026-12-12), before the search
+//! over hover plans: the directions still hold, the digits have moved.
 
 use sim::sweep::{Figure, Study, StudyResult, SweepOptions, Values, figure, read_csv, sweep};
 mod common;
@@ -50,7 +52,7 @@ fn energy_at(fig: &Figure, label: &str, x: f64) -> f64 {
 
 #[test]
 fn energy_grows_with_the_target_spread() {
-    // Release, paper-default, seeds 1..=5: sigma 30 m: 39.53, 42.21, 39.48, 39.71, 39.06 kJ
+    // bbef098, release, paper-default, seeds 1..=5: sigma 30 m: 39.53, 42.21, 39.48, 39.71, 39.06 kJ
     // (mean 40.00); sigma 80 m: 39.72, 43.58, 39.74, 49.04, 47.69 kJ (mean 43.95). Single
     // layouts barely change (seed 1), so the test compares the means of five.
     let dir = tempfile::tempdir().unwrap();
@@ -74,7 +76,7 @@ fn energy_grows_with_the_target_spread() {
 
 #[test]
 fn energy_grows_with_the_cumulative_sensing_requirement() {
-    // Release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14 dB give 39.09,
+    // bbef098, release, paper-default layout, Gamma_c = 13: Gamma_s_total 10, 12, 14 dB give 39.09,
     // 39.55, 41.95 kJ.
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[13.0], &[10.0, 16.0], 1, dir.path());
@@ -86,8 +88,8 @@ fn energy_grows_with_the_cumulative_sensing_requirement() {
 
 #[test]
 fn energy_grows_with_the_rate_requirement() {
-    // Release, paper-default layout, Gamma_s_total = 12 dB: Gamma_c 10, 11, 12, 13 give 36.61,
-    // 36.84, 36.57, 39.55 kJ (rising from 10 to 13, not monotonically in between).
+    // bbef098, release, paper-default layout, Gamma_s_total = 12 dB: Gamma_c 10, 11, 12, 13
+    // give 36.61, 36.84, 36.57, 39.55 kJ (rising from 10 to 13, not monotonically in between).
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::GammaC, &[10.0, 13.0], &[12.0], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
@@ -101,7 +103,8 @@ fn energy_grows_with_the_rate_requirement() {
 
 #[test]
 fn upstream_costs_more_than_downstream() {
-    // Release: vw_max = +3 m/s: 33.93 kJ, -3 m/s: 92.46 kJ (the paper: 62.34 and 87.20 kJ).
+    // bbef098, release: vw_max = +3 m/s: 33.93 kJ, -3 m/s: 92.46 kJ (the paper: 62.34 and
+    // 87.20 kJ).
     let dir = tempfile::tempdir().unwrap();
     let result = run(Study::Wave, &[3.0, -3.0], &[], 1, dir.path());
     let fig = assert_round_trip(&result, dir.path());
