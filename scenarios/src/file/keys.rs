@@ -130,7 +130,10 @@ struct Fields<'a> {
 
 impl<'de> MapAccess<'de> for Fields<'_> {
     type Error = Error;
-    fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, Error> {
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, Error> {
         match self.fields.get(self.next) {
             None => Ok(None),
             Some(field) => {
@@ -168,7 +171,10 @@ struct FirstVariant<'a> {
 impl<'de, 'a> EnumAccess<'de> for FirstVariant<'a> {
     type Error = Error;
     type Variant = Tracer<'a>;
-    fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Result<(V::Value, Tracer<'a>), Error> {
+    fn variant_seed<V: DeserializeSeed<'de>>(
+        self,
+        seed: V,
+    ) -> Result<(V::Value, Tracer<'a>), Error> {
         let name: StrDeserializer<'_, Error> = self.variant.into_deserializer();
         Ok((seed.deserialize(name)?, self.tracer))
     }
@@ -399,11 +405,13 @@ fn readme_table() -> BTreeMap<String, Vec<String>> {
         .expect("README.md has a <!-- scenario-keys:end --> marker");
     let mut rows = BTreeMap::new();
     for line in text[begin..end].lines() {
+        // `\|` is a literal bar inside a cell (as in `\|vw_max\|`).
         let cells: Vec<String> = line
             .trim()
+            .replace("\\|", "\u{0}")
             .trim_matches('|')
             .split('|')
-            .map(|c| c.trim().to_string())
+            .map(|c| c.trim().replace('\u{0}', "|"))
             .collect();
         let Some(key) = cells
             .first()
