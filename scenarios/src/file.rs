@@ -40,7 +40,7 @@
 //! or `"planar"` with `antennas_x` and `antennas_y` (each 1..=64, both required): a planar array
 //! of `antennas_x * antennas_y` elements, which is then the antenna count `M`. `antennas` may be
 //! left out (it becomes the product) or given, and then must equal the product; `antennas_x` and
-//! `antennas_y` with another array are an error ([`planar_array`]).
+//! `antennas_y` with another array are an error (`planar_array`).
 
 use crate::error::LoadError;
 use crate::layout::TargetLayout;

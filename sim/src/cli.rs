@@ -63,7 +63,7 @@ pub struct MonteCarloArgs {
     /// `merge`: combine shard folders.
     #[command(subcommand)]
     pub merge: Option<MergeCommand>,
-    /// Scenario, and the output folder [default: out/<scenario>/monte-carlo].
+    /// Scenario, and the output folder (by default `out/<scenario>/monte-carlo`).
     #[command(flatten)]
     pub scenario: ScenarioArgs,
     /// Runs in the whole study.
@@ -175,7 +175,7 @@ pub struct ScenarioArgs {
     /// A scenario file (TOML; see the README for the format).
     #[arg(long, value_name = "PATH")]
     pub scenario_file: Option<PathBuf>,
-    /// Output folder [default: out/<scenario>].
+    /// Output folder (by default `out/<scenario>`).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Plan with the scenario choice `[planner] probed_hover_lengths = true`: P3 also plans the
