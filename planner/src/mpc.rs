@@ -96,7 +96,7 @@
 //! reserve takes its power from the sensing. A headroom of 0.2, 0.25, 0.3 and 0.35 instead
 //! plans 39.15, 38.95, 41.04 and 56.80 kJ and buys less in the loop; the Rician law's
 //! 10⁻⁴-quantile (5.5 dB) does not plan at all. What each buys in the closed loop is in the
-//! README's Monte Carlo section.
+//! [docs/results.md](../../docs/results.md), Monte Carlo by channel state.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};

@@ -131,7 +131,7 @@ pub const MAX_REFINED: usize = 3;
 pub const STANDOFF_CAPS: [f64; 1] = [100.0];
 
 /// A clustering of several targets per point whose held figure is within this fraction of the
-/// least competes, and step 4 runs ([`aside_clusterings`]). At `paper-default` the held
+/// least competes, and step 4 runs (`aside_clusterings`). At `paper-default` the held
 /// clusters' figures are 3.5-4.6% above the one-per-target plans' under the vertical array,
 /// and 0-2% under the horizontal one.
 pub const FREE_MARGIN: f64 = 0.03;
