@@ -352,7 +352,10 @@ pub fn plan_with_progress(
         let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
         let mut x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
         if let Some(cap_j) = cap {
-            match affordable_lengths(scenario, &list[i].hover, &unmet, figure_j, skip_j, cap_j) {
+            // As a hopeless candidate is planned only below the complete plan's energy or its
+            // figure (`Unpromising`), so with the slots its hovers then need.
+            let below = cap_j.max(cap_figure);
+            match affordable_lengths(scenario, &list[i].hover, &unmet, figure_j, below, cap_j) {
                 Ok(found) => {
                     for (e, extra) in unmet.iter().zip(found) {
                         x[*e] = extra;
@@ -463,8 +466,9 @@ pub fn plan_with_progress(
 /// alone meets at no probed length, or why the candidate is skipped before its stages are
 /// planned. The stages lengthen such a hover through the ladder 0, 1, 2, 4, ... extra slots
 /// until P5 meets the budget; each slot at hover power adds to the candidate's figure, so
-/// only the rungs that keep the figure below the skip threshold `skip_j` ([`SKIP_ABOVE`]) are
-/// affordable, as a probe's slots are. Here each such hover (the hovers in parallel) is
+/// only the rungs that keep the figure below `skip_j` are affordable: the complete plan's
+/// energy or figure, below which alone a candidate with such a hover is planned
+/// ([`PlanError::Unpromising`]). Here each such hover (the hovers in parallel) is
 /// solved by P5 at the planned length and, where that misses, at the longest affordable rung:
 /// where that misses too, the candidate is skipped ([`PlanError::Unaffordable`]) without
 /// planning the stages before that hover (a longer hover spreads the sensing over more slots,

@@ -44,7 +44,7 @@ fn main() {
         let mut parts: Vec<String> = Vec::new();
         for w in list.windows(2) {
             let s = (w[1].1 - w[0].1).as_secs_f64();
-            if s >= 0.05 {
+            if s >= 0.001 {
                 parts.push(format!("{:.2} {}", s, w[0].0));
             }
         }
