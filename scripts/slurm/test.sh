@@ -11,7 +11,8 @@
 #
 #   scripts/slurm/test.sh
 #
-# Exit status: 0 passed, 1 failed, 77 skipped (the Slurm packages cannot be reached by apt).
+# Exit status: 0 passed, 1 failed, 77 skipped (the Slurm packages cannot be reached by apt; the
+# apt commands' own output is printed, and written to $SLURM_TEST_SKIP_FILE when that is set).
 # It builds sim in the dev profile with `cargo test --workspace --no-run`: after CI's
 # `cargo test --workspace`, a no-op.
 # SLURM_TEST_REFERENCE_SEED=2 runs the one-process study with another seed, which must make the
@@ -39,10 +40,28 @@ fail() {
     log "FAILED: $*"
     exit 1
 }
+# skip REASON [HEADING OUTPUT]...: exit 77 with the reason and, under each heading, the output of
+# the command that decided it (indented), on stdout and in $SLURM_TEST_SKIP_FILE when that is set
+# (.ci/run prints it again in its summary line).
+skip() {
+    local reason=$1 evidence="" heading
+    shift
+    while (($# >= 2)); do
+        heading=$1
+        evidence+="  $heading"$'\n'"$(sed 's/^/    /' <<<"${2:-(no output)}")"$'\n'
+        shift 2
+    done
+    log "skipped: $reason"
+    printf '%s' "$evidence"
+    if [[ -n ${SLURM_TEST_SKIP_FILE:-} ]]; then
+        printf '%s\n%s' "$reason" "$evidence" >"$SLURM_TEST_SKIP_FILE"
+    fi
+    exit $SKIPPED
+}
 
 if [[ $EUID -ne 0 ]]; then
     if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
-        exec sudo -n --preserve-env=PATH,HOME,CARGO_HOME,RUSTUP_HOME,CARGO_TARGET_DIR,SLURM_TEST_REFERENCE_SEED,SLURM_TEST_KEEP "$0" "$@"
+        exec sudo -n --preserve-env=PATH,HOME,CARGO_HOME,RUSTUP_HOME,CARGO_TARGET_DIR,SLURM_TEST_REFERENCE_SEED,SLURM_TEST_KEEP,SLURM_TEST_SKIP_FILE "$0" "$@"
     fi
     fail "needs root (it installs packages and starts slurmd), or sudo without a password"
 fi
@@ -143,17 +162,28 @@ have_slurm() { command -v slurmctld && command -v slurmd && command -v sbatch &&
 if ! have_slurm; then
     log "installing slurm-wlm and munge (apt)"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq >"$T/log/apt.log" 2>&1 || true
+    update_rc=0
+    apt-get update -qq >"$T/log/apt.log" 2>&1 || update_rc=$?
+    # apt-cache's answer is captured whole, then tested: a pipe into `grep -q` fails under
+    # pipefail with 141 when grep exits first (apt-cache gets SIGPIPE), which once made this
+    # check report a registry that could be reached as unreachable.
+    candidate='Candidate: [^(]' # a version, not "(none)"
     for p in slurm-wlm munge; do
-        if ! apt-cache policy "$p" 2>/dev/null | grep -q 'Candidate: [^(]'; then
-            log "skipped: apt has no package $p (the package registry cannot be reached)"
-            exit $SKIPPED
+        policy_status=0
+        policy=$(apt-cache policy "$p" 2>&1) || policy_status=$?
+        if ((policy_status != 0)) || [[ ! $policy =~ $candidate ]]; then
+            skip "apt has no installable package $p (the package registry cannot be reached?)" \
+                "apt-cache policy $p (exit $policy_status):" "$policy" \
+                "apt-get update (exit $update_rc), last lines:" "$(tail -n 5 "$T/log/apt.log")"
         fi
     done
-    if ! apt-get install -y -qq --download-only --no-install-recommends slurm-wlm munge >>"$T/log/apt.log" 2>&1; then
-        tail -n 5 "$T/log/apt.log"
-        log "skipped: apt cannot download slurm-wlm and munge"
-        exit $SKIPPED
+    download_rc=0
+    apt-get install -y -qq --download-only --no-install-recommends slurm-wlm munge >>"$T/log/apt.log" 2>&1 ||
+        download_rc=$?
+    if ((download_rc != 0)); then
+        skip "apt cannot download slurm-wlm and munge" \
+            "apt-get install --download-only slurm-wlm munge (exit $download_rc), last lines:" \
+            "$(tail -n 5 "$T/log/apt.log")"
     fi
     # The packages must not start their own daemons (on a machine with an init system).
     if [[ ! -e /usr/sbin/policy-rc.d ]]; then
@@ -198,7 +228,8 @@ for ((n = 0; n < 100; n++)); do [[ -S $sock ]] && break; sleep 0.1; done
 [[ -S $sock ]] || fail "munged did not start (log: $(tail -n 1 "$T/log/munged.log"))"
 munge -n -S "$sock" | unmunge -S "$sock" >/dev/null || fail "munge credentials do not round-trip"
 
-node=$(slurmd -C | head -n 1)
+node=$(slurmd -C) # its first line (a pipe into head could SIGPIPE slurmd under pipefail)
+node=${node%%$'\n'*}
 mem=$(sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' <<<"$node")
 cpus=$(sed -n 's/.*CPUs=\([0-9]*\).*/\1/p' <<<"$node")
 cat >"$conf" <<EOF
