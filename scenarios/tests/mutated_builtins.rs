@@ -15,8 +15,9 @@ use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 use scenarios::LoadError;
 use std::path::Path;
 
-/// Cases of one run: about 8 s in the dev profile on a slow 2-core machine.
-const CASES: u32 = 8000;
+/// Cases of one run: 1.6 s in the dev profile on a 2-core machine with a build running beside it
+/// (load average 7); at most 15 s for 30 000 cases there, the worst measured.
+const CASES: u32 = 20_000;
 
 /// The built-in files, as the loader sees them.
 const FILES: &[(&str, &str)] = &[
