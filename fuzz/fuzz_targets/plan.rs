@@ -70,7 +70,9 @@ fn watchdog() {
                 }
                 let used = cpu_ticks().saturating_sub(start) as f64 / TICKS_PER_S;
                 if used > CPU_LIMIT_S && PLAN_START.load(Ordering::SeqCst) == start {
-                    eprintln!("plan: {used:.1} s of CPU on one plan, over the {CPU_LIMIT_S} s limit");
+                    eprintln!(
+                        "plan: {used:.1} s of CPU on one plan, over the {CPU_LIMIT_S} s limit"
+                    );
                     std::process::abort();
                 }
             }
