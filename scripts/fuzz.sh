@@ -18,18 +18,19 @@
 # target is fuzz/artifacts/<target>/fuzz.log.
 #
 # Time limit: libFuzzer's `-timeout=10` (FUZZ_TIMEOUT, in seconds, changes it): an input that
-# runs over 10 s of wall-clock time is a failure (a hang). The plan target also aborts, as a
-# crash, a plan that takes over 10 s of CPU time (fuzz/fuzz_targets/plan.rs), which does not
+# runs over 10 s of wall-clock time is a failure (a hang). Both targets also abort, as a crash,
+# an input that takes over 10 s of CPU time (fuzz/fuzz_targets/cpu_limit.rs), which does not
 # depend on the machine's load: on a machine busy with work of a higher priority, where wall
-# time runs far slower than CPU time (a `nice -n 15` run beside other builds), FUZZ_TIMEOUT=60
-# keeps that limit without reporting the wait for a core as a hang. The planner runs on one
-# thread (RAYON_NUM_THREADS=1 unless set), so that a run takes one core.
+# time runs far slower than CPU time (a `nice -n 15` run beside other builds), a larger
+# FUZZ_TIMEOUT keeps the 10 s limit without reporting the wait for a core as a hang. The
+# planner runs on one thread (RAYON_NUM_THREADS=1 unless set), so that a run takes one core.
 #
 # Builds: release with debug assertions and overflow checks, no sanitizer (the project's code is
-# safe Rust, unsafe_code = deny, and AddressSanitizer would slow every input down several
-# times; a panic aborts the process, which libFuzzer reports as a crash). The plan target
+# safe Rust, unsafe_code = deny, and AddressSanitizer would slow every input down; a panic
+# aborts the process, which libFuzzer reports as a crash). The plan target
 # without libFuzzer's comparison tracing and in its own target folder (fuzz/target/plan): the
-# tracing of every comparison in the conic solver's loops took two thirds of a plan's time.
+# tracing of every comparison in the conic solver's loops took two thirds of a plan's time
+# (wave-3: 17.4 s of CPU with it, 4.3 s without).
 # Needs a nightly toolchain (`cargo +nightly`) and cargo-fuzz (`cargo install cargo-fuzz
 # --locked`); neither is needed by the project's build or CI.
 #

@@ -3,9 +3,13 @@
 //! `Definition` or a one-line `LoadError`, never a panic.
 //!
 //! `extends` resolves built-in names, and file names in `scenarios/data/` (the folder the text
-//! is loaded as if it were in), so that both kinds of parent are reached.
+//! is loaded as if it were in), so that both kinds of parent are reached. An input may take at
+//! most 10 s of CPU ([`cpu_limit`]).
 
 #![no_main]
+
+#[path = "cpu_limit.rs"]
+mod cpu_limit;
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
@@ -15,7 +19,7 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/data"));
-    match scenarios::load_str(text, "fuzz.toml", dir) {
+    match cpu_limit::limited(|| scenarios::load_str(text, "fuzz.toml", dir)) {
         Ok(def) => {
             // What load accepts is inside the model's range.
             scenarios::bounds::check(&def.scenario).expect("a loaded scenario is in range");
