@@ -14,8 +14,9 @@
 # the format's keys and edge values as a dictionary (fuzz/scenario.dict). What libFuzzer finds
 # grows fuzz/corpus/<target>/ and is reused by the next run (FUZZ_FRESH=1 starts from the seeds
 # alone). A failing input is written to fuzz/artifacts/<target>/ (crash-*, timeout-*, oom-*),
-# and so is each new slowest input that took 2 s or more (slow-unit-*); libFuzzer's log of each
-# target is fuzz/artifacts/<target>/fuzz.log.
+# and so is each new slowest input that took 2 s or more (slow-unit-*; the summary gives its
+# wall time in the run and its CPU time run alone); libFuzzer's log of each target is
+# fuzz/artifacts/<target>/fuzz.log.
 #
 # Time limit: libFuzzer's `-timeout=10` (FUZZ_TIMEOUT, in seconds, changes it): an input that
 # runs over 10 s of wall-clock time is a failure (a hang). Both targets also abort, as a crash,
@@ -71,6 +72,21 @@ done
 
 # The value of libFuzzer's final statistic `stat::NAME:` in log $1.
 stat() { awk -v k="stat::$2:" '$1 == k { print $2 }' "$1"; }
+# The fuzz binary of target $1.
+host=$(rustc +nightly -vV | sed -n 's/^host: //p')
+binary() {
+    case $1 in
+        load) echo "target/$host/release/load" ;;
+        plan) echo "target/plan/$host/release/plan" ;;
+    esac
+}
+# CPU seconds (user + system) of target $1 on input file $2 alone: a slow input's wall time in
+# the run includes the waits for a core on a busy machine.
+cpu_of() {
+    local TIMEFORMAT='%U %S' t
+    t=$({ time "$(binary "$1")" "$2" >/dev/null 2>&1; } 2>&1) || true
+    awk '{ printf "%.1f", $1 + $2 }' <<<"$t"
+}
 
 status=0
 summary=()
@@ -80,8 +96,6 @@ for target in load plan; do
     if [[ -n ${FUZZ_FRESH:-} ]]; then rm -rf "$corpus"; fi
     mkdir -p "$corpus" "$artifacts"
     log=$artifacts/fuzz.log
-    start=$artifacts/.started
-    touch "$start"
     echo "== $target: $seconds s, -timeout=$timeout (corpus fuzz/$corpus: $(find "$corpus" -type f | wc -l) inputs, and the seeds)"
     rc=0
     # shellcheck disable=SC2046
@@ -105,10 +119,12 @@ for target in load plan; do
     else
         summary+=("$target: ok, ${execs:-?} inputs in $seconds s, ${cov:-?}, slowest input ${slowest:-?} s")
     fi
-    while IFS= read -r f; do
-        [[ -n $f ]] && summary+=("$target: slow input (2 s or more): fuzz/$f")
-    done <<<"$(find "$artifacts" -name 'slow-unit-*' -newer "$start" | sort)"
-    rm -f "$start"
+    # libFuzzer's `Slowest unit: N s:` lines, each followed by the file it wrote.
+    while read -r wall f; do
+        [[ -n $f && -f $f ]] || continue
+        name=$(awk '/^name *= */ { sub(/^name *= */, ""); print; exit }' "$f")
+        summary+=("$target: slow input: fuzz/$f (name = ${name:-?}): $wall s in the run, $(cpu_of "$target" "$f") s of CPU alone")
+    done <<<"$(awk '/^Slowest unit: / { wall = $3 } /Test unit written to .*slow-unit-/ { print wall, $NF }' "$log")"
 done
 
 echo "== summary"
