@@ -19,14 +19,16 @@
 //! * antennas `M <=` [`MAX_ANTENNAS`]: the beams of P6 are `M`-vectors.
 //!
 //! Everything else (every parameter in its range, the array geometry, the current, the truth,
-//! Monte Carlo and planner tables) is left to the fuzzer.
+//! Monte Carlo and planner tables) is left to the fuzzer. Inputs that are not planned (not
+//! UTF-8, not loaded, or over a bound) are kept out of the corpus, which the load target covers:
+//! without that, 319 of the 346 inputs a 300 s run kept were load errors.
 
 #![no_main]
 
 #[path = "cpu_limit.rs"]
 mod cpu_limit;
 
-use libfuzzer_sys::fuzz_target;
+use libfuzzer_sys::{Corpus, fuzz_target};
 use std::path::Path;
 
 /// Largest target count planned.
@@ -38,14 +40,14 @@ const MAX_SLOTS: f64 = 60.0;
 /// Largest antenna count planned.
 const MAX_ANTENNAS: usize = 8;
 
-fuzz_target!(|data: &[u8]| {
+fuzz_target!(|data: &[u8]| -> Corpus {
     let Ok(text) = std::str::from_utf8(data) else {
-        return;
+        return Corpus::Reject;
     };
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/data"));
     cpu_limit::limited(|| {
         let Ok(def) = scenarios::load_str(text, "fuzz.toml", dir) else {
-            return;
+            return Corpus::Reject;
         };
         let s = &def.scenario;
         if s.targets.len() > MAX_TARGETS
@@ -53,9 +55,10 @@ fuzz_target!(|data: &[u8]| {
             || s.params.antennas > MAX_ANTENNAS
             || scenarios::bounds::slots_lower_bound(s) > MAX_SLOTS
         {
-            return;
+            return Corpus::Reject;
         }
         // A plan or an error (an infeasible scenario is a legitimate answer); a panic is a bug.
         let _ = planner::plan(s);
-    });
+        Corpus::Keep
+    })
 });
