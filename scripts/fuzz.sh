@@ -116,6 +116,11 @@ for target in load plan; do
         tail -n 25 "$log"
         failing=$(awk '/Test unit written to / && !/slow-unit-/ { f = $NF } END { print f }' "$log")
         summary+=("$target: FAILED (exit $rc) on fuzz/${failing:-? (see fuzz/$log)}; ${execs:-?} inputs, ${cov:-?}")
+        if [[ $failing == */timeout-* && -f $failing ]]; then
+            # Alone, the input runs under the targets' own 10 s CPU limit: under it, the run
+            # waited for a core rather than hung.
+            summary+=("$target: that input alone: $(cpu_of "$target" "$failing") s of CPU (over the wall-clock -timeout=$timeout; the CPU limit is 10 s)")
+        fi
     else
         summary+=("$target: ok, ${execs:-?} inputs in $seconds s, ${cov:-?}, slowest input ${slowest:-?} s")
     fi
