@@ -8,6 +8,7 @@ use crate::fading::{
     ChannelState, DEFAULT_CSI_NMSE_DB, DEFAULT_OUTAGE_PROBABILITY, DEFAULT_RICIAN_K_DB, LinkModel,
     RicianFading, resolve_correlation, validate_link,
 };
+use crate::rng::mix;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
@@ -277,14 +278,6 @@ pub struct TrueCurrent {
     pub model: Current,
     /// How the truth differs.
     pub truth: Truth,
-}
-
-/// SplitMix64 finalizer, for the seeded random flow.
-fn mix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 impl CurrentField for TrueCurrent {

@@ -14,6 +14,7 @@ pub mod fading;
 pub mod marcum;
 pub mod obstacle;
 pub mod params;
+pub mod rng;
 pub mod scenario;
 pub mod signal;
 pub mod thresholds;

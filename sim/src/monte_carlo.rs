@@ -19,7 +19,8 @@
 //! folder that holds another study.
 
 use crate::output::{write_atomic, write_json};
-use crate::run::{RunOptions, simulate, splitmix};
+use crate::run::{RunOptions, simulate};
+use models::rng::mix as splitmix;
 use crate::world::WorldOptions;
 use models::fading::{ChannelState, resolve_correlation};
 use models::{Scenario, Truth};

@@ -13,6 +13,7 @@ use models::array::power;
 use models::channel::{at_altitude, comm_channel};
 use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
 use models::uav_power::uav_propulsion_power;
+use models::rng::mix;
 use models::usv_energy::usv_slot_energy;
 use models::{CVector, CurrentField, Scenario};
 use nalgebra::Vector2;
@@ -63,18 +64,10 @@ pub const OBSTACLE_NOISE_SIGMAS: f64 = 10.0 / 3.0;
 /// A deterministic standard normal draw for `(seed, a, b)` (SplitMix64 and Box-Muller), so that
 /// runs do not depend on thread scheduling.
 pub fn normal(seed: u64, a: u64, b: u64) -> f64 {
-    let u1 = (splitmix(seed ^ splitmix(a ^ splitmix(b))) >> 11) as f64 + 0.5;
-    let u2 = (splitmix(seed ^ splitmix(a ^ splitmix(b ^ 0x5555))) >> 11) as f64;
+    let u1 = (mix(seed ^ mix(a ^ mix(b))) >> 11) as f64 + 0.5;
+    let u2 = (mix(seed ^ mix(a ^ mix(b ^ 0x5555))) >> 11) as f64;
     let scale = (1u64 << 53) as f64;
     (-2.0 * (u1 / scale).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2 / scale).cos()
-}
-
-/// SplitMix64 finalizer.
-pub fn splitmix(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }
 
 /// One slot, planned and realized.

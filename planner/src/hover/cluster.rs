@@ -12,6 +12,7 @@
 //! smallest spread (sum of squared target-centroid distances) is kept. Deterministic for a seed.
 
 use models::Params;
+use models::rng::SplitMix64 as SplitMix;
 use models::thresholds::sensing_reach;
 use nalgebra::Vector2;
 use serde::Serialize;
@@ -73,19 +74,6 @@ impl Default for ClusterOptions {
             restarts: 8,
             max_iterations: 100,
         }
-    }
-}
-
-/// A small deterministic generator (SplitMix64) for the k-means++ seeding.
-struct SplitMix(u64);
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 

@@ -23,6 +23,7 @@
 //! see that module's tests.
 
 use super::order::path_cost;
+use models::rng::SplitMix64 as Rng;
 
 /// Candidate predecessors (and successors) kept per node.
 const NEIGHBOURS: usize = 12;
@@ -270,23 +271,6 @@ fn descend(path: &mut Path<'_>, cand: &Candidates, dirty: &mut Vec<usize>, flag:
                 }
             }
         }
-    }
-}
-
-/// SplitMix64, for the kicks.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
     }
 }
 
