@@ -1,6 +1,8 @@
-//! The command line of `sim`.
+//! The command line of `sim`: clap's arguments, and what each maps to in the library.
 
 use clap::{Args, Parser, Subcommand};
+use sim::job::JobOptions;
+use sim::{Definition, LoadError, PlannerOverrides, ScenarioSource};
 use std::path::PathBuf;
 
 /// Plan and co-simulate an ISAC UAV-USV inspection mission.
@@ -93,8 +95,8 @@ pub struct SweepArgs {
     /// The study: `sigma` (energy vs target spread), `z-gamma-s` (energy vs Z for three Γ_s),
     /// `gamma-c` (energy vs Γ_c for three Γ_s^total), `power` (S&C power over time for
     /// p_max 20 and 15 W), `wave` (top views, v_max^w = ±3 m/s), `k` (top views, K = 32, 56).
-    #[arg(value_enum)]
-    pub study: Option<crate::sweep::Study>,
+    #[arg(value_parser = parse_study)]
+    pub study: Option<sim::sweep::Study>,
     /// Run every study.
     #[arg(long)]
     pub all: bool,
@@ -150,6 +152,10 @@ pub enum MergeCommand {
     },
 }
 
+fn parse_study(s: &str) -> Result<sim::sweep::Study, String> {
+    s.parse()
+}
+
 fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     let (i, n) = s.split_once('/').ok_or("expected I/N, e.g. 0/4")?;
     let i: usize = i
@@ -182,6 +188,41 @@ pub struct ScenarioArgs {
     /// hover lengths P6 will need for clusters, and for the baselines (see the README).
     #[arg(long)]
     pub probed_hover_lengths: bool,
+}
+
+impl ScenarioArgs {
+    /// Where the scenario comes from.
+    pub fn source(&self) -> Result<ScenarioSource, LoadError> {
+        match (&self.scenario, &self.scenario_file) {
+            (Some(name), None) => Ok(ScenarioSource::Builtin(name.clone())),
+            (None, Some(path)) => Ok(ScenarioSource::File(path.clone())),
+            _ => Err(LoadError::Invalid {
+                file: "command line".into(),
+                message: "give --scenario NAME or --scenario-file PATH (see `sim list`)".into(),
+            }),
+        }
+    }
+
+    /// The `[planner]` values the flags set: `--probed-hover-lengths` sets
+    /// `probed_hover_lengths`, its absence keeps the scenario's.
+    pub fn overrides(&self) -> PlannerOverrides {
+        PlannerOverrides {
+            probed_hover_lengths: self.probed_hover_lengths.then_some(true),
+            ..PlannerOverrides::default()
+        }
+    }
+
+    /// Loads the scenario the arguments name.
+    pub fn load(&self) -> Result<Definition, LoadError> {
+        sim::load_scenario(&self.source()?, &self.overrides())
+    }
+
+    /// The output folder: `--out`, or `out/<scenario>`.
+    pub fn out_dir(&self, def: &Definition) -> PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| sim::default_out_dir(def))
+    }
 }
 
 /// Arguments of `run`.
@@ -225,6 +266,19 @@ pub enum MethodArg {
     SequentialAccess,
     /// UAV path first (TSPN), then the USV follows.
     LeaderFollower,
+}
+
+impl RunArgs {
+    /// What `sim run` asks of [`sim::job::run_scenario`], writing into `out`.
+    pub fn options(&self, out: PathBuf) -> JobOptions {
+        JobOptions {
+            out: Some(out),
+            replan: !self.no_replan,
+            recording: !self.no_recording,
+            substeps: self.substeps as usize,
+            progress: true,
+        }
+    }
 }
 
 impl From<MethodArg> for planner::Method {

@@ -1,6 +1,6 @@
-//! The main job: plan, fly, write every output of `out/<scenario>/`.
+//! The main job (`sim run`): plan, verify, fly, and write every output of `out/<scenario>/`;
+//! and `sim plan`'s plan and verification alone.
 
-use crate::cli::RunArgs;
 use crate::output::{write_atomic, write_json};
 use crate::run::{RunOptions, RunSummary, SlotRecord, simulate, slots_csv};
 use crate::world::WorldOptions;
@@ -9,7 +9,37 @@ use scenarios::Definition;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
+/// Options of [`run_scenario`]: `sim run`'s options.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JobOptions {
+    /// The output folder; `None` writes nothing (the results are returned all the same).
+    pub out: Option<PathBuf>,
+    /// Re-plan every slot (closed loop); `false` flies the offline plan open loop.
+    pub replan: bool,
+    /// Write `recording.rrd` (with the `recording` feature; without it a note says it was
+    /// skipped).
+    pub recording: bool,
+    /// Physics substeps per slot.
+    pub substeps: usize,
+    /// Show the planner's phases as a bar on a terminal (never into a pipe).
+    pub progress: bool,
+}
+
+impl Default for JobOptions {
+    /// `sim run`'s defaults, writing nothing and showing no progress.
+    fn default() -> Self {
+        JobOptions {
+            out: None,
+            replan: true,
+            recording: true,
+            substeps: WorldOptions::default().substeps,
+            progress: false,
+        }
+    }
+}
+
 /// What a run produced.
+#[derive(Debug)]
 pub struct JobResult {
     /// The plan and its stage reports.
     pub mission: Mission,
@@ -25,37 +55,83 @@ pub struct JobResult {
     pub notes: Vec<&'static str>,
 }
 
-/// Plans `def`, flies the plan and writes `plan.json`, `slots.csv`, `summary.json`, the
-/// recording (unless `--no-recording`, or built without the `recording` feature: then a note
-/// says so) and the plots into `out`.
-pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult, String> {
+/// Plans `def` with the proposed method, verifies the plan, flies it and, with `options.out`,
+/// writes `plan.json`, `slots.csv`, `timings.csv`, `summary.json`, the recording (unless
+/// `options.recording` is off, or built without the `recording` feature: then a note says so)
+/// and the plots there. A plan the verifier rejects is still flown and returned: see
+/// [`JobResult::verify`].
+pub fn run_scenario(def: &Definition, options: &JobOptions) -> Result<JobResult, String> {
     let s = &def.scenario;
     let mission = {
-        let progress = crate::progress::TerminalProgress::new(true);
+        let progress = crate::progress::TerminalProgress::new(options.progress);
         planner::plan_with_progress(s, &progress).map_err(|e| e.to_string())?
     };
     let verify = planner::verify(s, &mission.plan);
-    let options = RunOptions {
-        replan: !args.no_replan,
+    let run_options = RunOptions {
+        replan: options.replan,
         world: WorldOptions {
-            substeps: args.substeps as usize,
+            substeps: options.substeps,
             ..WorldOptions::default()
         },
         ..RunOptions::default()
     };
-    let (records, summary) = simulate(s, &mission.plan, &options, None);
+    let (records, summary) = simulate(s, &mission.plan, &run_options, None);
+    let notes = if !options.recording || crate::RECORDING {
+        Vec::new()
+    } else {
+        vec![crate::NO_RECORDING]
+    };
+    let mut result = JobResult {
+        mission,
+        verify,
+        records,
+        summary,
+        files: Vec::new(),
+        notes,
+    };
+    if let Some(out) = &options.out {
+        result.files = write_outputs(def, &result, out, options.recording)?;
+    }
+    Ok(result)
+}
+
+/// Plans `def` with `method` and verifies the plan (`sim plan`), showing the planner's phases
+/// on a terminal with `progress`.
+pub fn plan_scenario(
+    def: &Definition,
+    method: planner::Method,
+    progress: bool,
+) -> Result<(Mission, VerifyReport), planner::PlanError> {
+    let s = &def.scenario;
+    let mission = {
+        let progress = crate::progress::TerminalProgress::new(progress);
+        planner::plan_method_with_progress(s, method, &progress)?
+    };
+    let report = planner::verify(s, &mission.plan);
+    Ok((mission, report))
+}
+
+/// Writes a run's files into `out` and returns their paths.
+fn write_outputs(
+    def: &Definition,
+    r: &JobResult,
+    out: &Path,
+    recording: bool,
+) -> Result<Vec<PathBuf>, String> {
+    let s = &def.scenario;
+    let (mission, verify, records, summary) = (&r.mission, &r.verify, &r.records, &r.summary);
     let mut files = Vec::new();
     let e = |e: crate::output::WriteError| e.to_string();
     let path = out.join("plan.json");
     write_json(&path, &mission.plan).map_err(e)?;
     files.push(path);
     let path = out.join("slots.csv");
-    write_atomic(&path, slots_csv(&records).as_bytes()).map_err(e)?;
+    write_atomic(&path, slots_csv(records).as_bytes()).map_err(e)?;
     files.push(path);
     // Per-slot replan times: wall-clock, so kept out of the deterministic slots.csv.
     let path = out.join("timings.csv");
     let mut timings = String::from("n,replan_ms,replan\n");
-    for r in &records {
+    for r in records {
         timings.push_str(&format!(
             "{},{:.4},{}\n",
             r.n,
@@ -66,25 +142,22 @@ pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult
     write_atomic(&path, timings.as_bytes()).map_err(e)?;
     files.push(path);
     let path = out.join("summary.json");
-    let mut value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
+    let mut value = serde_json::to_value(summary).map_err(|e| e.to_string())?;
     value["plan_verified"] = serde_json::Value::Bool(verify.ok());
     value["plan_margins"] = serde_json::to_value(&verify.margins).map_err(|e| e.to_string())?;
     value["stages"] = serde_json::to_value(&mission.stages).map_err(|e| e.to_string())?;
     write_json(&path, &value).map_err(e)?;
     files.push(path);
     #[cfg(feature = "recording")]
-    if !args.no_recording {
+    if recording {
         let path = out.join("recording.rrd");
-        crate::record::write_recording(&path, s, &mission.plan, &records)?;
+        crate::record::write_recording(&path, s, &mission.plan, records)?;
         files.push(path);
     }
-    let notes = if args.no_recording || crate::RECORDING {
-        Vec::new()
-    } else {
-        vec![crate::NO_RECORDING]
-    };
+    #[cfg(not(feature = "recording"))]
+    let _ = recording;
     let path = out.join("trajectory.svg");
-    let tracks = crate::plots::plan_tracks(s, &mission.plan, Some(&records));
+    let tracks = crate::plots::plan_tracks(s, &mission.plan, Some(records));
     crate::plots::top_view(
         &path,
         &format!("{}: planned vs realized", s.name),
@@ -97,17 +170,10 @@ pub fn run_job(def: &Definition, out: &Path, args: &RunArgs) -> Result<JobResult
     crate::plots::energy_over_time(
         &path,
         &format!("{}: energy and radiated power", s.name),
-        &records,
+        records,
     )?;
     files.push(path);
-    Ok(JobResult {
-        mission,
-        verify,
-        records,
-        summary,
-        files,
-        notes,
-    })
+    Ok(files)
 }
 
 /// The terminal table of a run.

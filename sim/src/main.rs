@@ -1,7 +1,12 @@
 //! `sim`: plan and co-simulate an ISAC UAV-USV inspection mission. See `sim --help`.
+//!
+//! A thin layer over the `sim` library: [`cli`] parses the arguments, each subcommand maps them
+//! to the library's plain options, calls it, prints its tables and sets the exit status.
+
+mod cli;
 
 use clap::Parser;
-use sim::cli::{Cli, Command, PlanArgs, RunArgs, Stage};
+use cli::{Cli, Command, PlanArgs, RunArgs, Stage};
 use std::process::ExitCode;
 
 /// Exit status of bad input (unknown scenario, bad file, bad arguments).
@@ -41,12 +46,12 @@ fn list() -> ExitCode {
 }
 
 fn run(args: &RunArgs) -> ExitCode {
-    let def = match sim::load_scenario(&args.scenario) {
+    let def = match args.scenario.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
-    let out = sim::out_dir(&args.scenario, &def);
-    match sim::job::run_job(&def, &out, args) {
+    let out = args.scenario.out_dir(&def);
+    match sim::job::run_scenario(&def, &args.options(out)) {
         Ok(result) => {
             print!("{}", sim::job::run_table(&result));
             for note in &result.notes {
@@ -65,7 +70,7 @@ fn run(args: &RunArgs) -> ExitCode {
     }
 }
 
-fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
+fn monte_carlo(args: &cli::MonteCarloArgs) -> ExitCode {
     use sim::monte_carlo::{MergeError, StudyOptions, StudySummary, merge, study};
     let report = |s: &StudySummary, out: &std::path::Path| {
         println!(
@@ -108,13 +113,25 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
                 ol.rate_outage_slots.mean
             );
         }
-        let timings = if s.timing.is_some() {
-            ", timings.csv"
-        } else {
-            ""
-        };
+        if let Some(t) = &s.timings {
+            let sec = |t: &sim::monte_carlo::TimeStats| {
+                format!(
+                    "mean {:.2} s, p50 {:.2}, p95 {:.2}, max {:.2}",
+                    t.mean / 1e3,
+                    t.p50 / 1e3,
+                    t.p95 / 1e3,
+                    t.max / 1e3
+                )
+            };
+            println!(
+                "time per run ({} runs timed): planning {}; closed loop {}",
+                t.runs,
+                sec(&t.plan_ms),
+                sec(&t.loop_ms)
+            );
+        }
         println!(
-            "wrote {}/{{runs.csv, summary.json, overrun.svg, study.json{timings}}}",
+            "wrote {}/{{runs.csv, summary.json, overrun.svg, study.json, timings.csv, timings.json}}",
             out.display()
         );
         if s.planned_runs == 0 {
@@ -126,26 +143,23 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
     };
-    if let Some(sim::cli::MergeCommand::Merge { dirs, out }) = &args.merge {
+    if let Some(cli::MergeCommand::Merge { dirs, out }) = &args.merge {
         return match merge(dirs, out) {
             Ok(s) => report(&s, out),
             Err(e @ MergeError::Incomplete(_)) => fail(EXIT_FAILED, &e.to_string()),
             Err(e) => fail(EXIT_BAD_INPUT, &e.to_string()),
         };
     }
-    let def = match sim::load_scenario(&args.scenario) {
+    let def = match args.scenario.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
-    let out = args.scenario.out.clone().unwrap_or_else(|| {
-        std::path::PathBuf::from("out")
-            .join(&def.scenario.name)
-            .join("monte-carlo")
-    });
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |j| j as usize,
-    );
+    let out = args
+        .scenario
+        .out
+        .clone()
+        .unwrap_or_else(|| sim::default_out_dir(&def).join("monte-carlo"));
+    let jobs = args.jobs.map_or_else(sim::default_jobs, |j| j as usize);
     let options = StudyOptions {
         runs: args.runs as usize,
         jobs,
@@ -177,9 +191,9 @@ fn monte_carlo(args: &sim::cli::MonteCarloArgs) -> ExitCode {
     }
 }
 
-fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
+fn sweep(args: &cli::SweepArgs) -> ExitCode {
     use sim::sweep::{Study, SweepError, SweepOptions};
-    let scenario = sim::cli::ScenarioArgs {
+    let scenario = cli::ScenarioArgs {
         scenario: match (&args.scenario, &args.scenario_file) {
             (None, None) => Some("paper-default".into()),
             (s, _) => s.clone(),
@@ -188,7 +202,7 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
         out: None,
         probed_hover_lengths: false,
     };
-    let def = match sim::load_scenario(&scenario) {
+    let def = match scenario.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
@@ -198,10 +212,7 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
     };
     let options = SweepOptions {
         seeds: args.seeds.map(|n| n as usize),
-        jobs: args.jobs.map_or_else(
-            || std::thread::available_parallelism().map_or(1, |n| n.get()),
-            |j| j as usize,
-        ),
+        jobs: args.jobs.map_or_else(sim::default_jobs, |j| j as usize),
         out: args.out.clone(),
         progress: true,
         values: args.study.map(|study| {
@@ -246,7 +257,7 @@ fn sweep(args: &sim::cli::SweepArgs) -> ExitCode {
     }
 }
 
-fn findings(args: &sim::cli::FindingsArgs) -> ExitCode {
+fn findings(args: &cli::FindingsArgs) -> ExitCode {
     use sim::findings::{ArrayCase, Config, measure, table, write, write_pictures};
     let mut config = if args.quick {
         Config::quick()
@@ -274,10 +285,7 @@ fn findings(args: &sim::cli::FindingsArgs) -> ExitCode {
         Ok(d) => d,
         Err(e) => return fail(EXIT_FAILED, &e.to_string()),
     };
-    let jobs = args.jobs.map_or_else(
-        || std::thread::available_parallelism().map_or(1, |n| n.get()),
-        |j| j as usize,
-    );
+    let jobs = args.jobs.map_or_else(sim::default_jobs, |j| j as usize);
     let t = std::time::Instant::now();
     let measured = match measure(&base, &config, jobs, true) {
         Ok(m) => m,
@@ -303,12 +311,12 @@ fn findings(args: &sim::cli::FindingsArgs) -> ExitCode {
     ExitCode::SUCCESS
 }
 
-fn compare(args: &sim::cli::ScenarioArgs) -> ExitCode {
-    let def = match sim::load_scenario(args) {
+fn compare(args: &cli::ScenarioArgs) -> ExitCode {
+    let def = match args.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
-    let out = sim::out_dir(args, &def);
+    let out = args.out_dir(&def);
     let results = match sim::compare::compare(&def) {
         Ok(r) => r,
         Err(e) => return fail(EXIT_FAILED, &e),
@@ -332,13 +340,13 @@ fn compare(args: &sim::cli::ScenarioArgs) -> ExitCode {
 }
 
 fn plan(args: &PlanArgs) -> ExitCode {
-    let def = match sim::load_scenario(&args.scenario) {
+    let def = match args.scenario.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
     let s = &def.scenario;
     print!("{}", sim::summary::scenario_summary(s));
-    let out = sim::out_dir(&args.scenario, &def).join("plan.json");
+    let out = args.scenario.out_dir(&def).join("plan.json");
     match args.stage {
         Stage::Hover => {
             let hover = match planner::plan_hover(s, &planner::hover::plan::HoverOptions::default())
@@ -355,10 +363,8 @@ fn plan(args: &PlanArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Stage::Full => {
-            let progress = sim::progress::TerminalProgress::new(true);
-            let planned = planner::plan_method_with_progress(s, args.method.into(), &progress);
-            drop(progress);
-            let mission = match planned {
+            let (mission, report) = match sim::job::plan_scenario(&def, args.method.into(), true)
+            {
                 Ok(m) => m,
                 Err(e) => return fail(EXIT_FAILED, &e.to_string()),
             };
@@ -366,7 +372,6 @@ fn plan(args: &PlanArgs) -> ExitCode {
                 "{}",
                 sim::report::hover_table(&mission.hover, s.params.slot)
             );
-            let report = planner::verify(s, &mission.plan);
             print!("{}", sim::report::mission_table(&mission, &report));
             if let Err(e) = sim::output::write_json(&out, &mission.plan) {
                 return fail(EXIT_FAILED, &e.to_string());

@@ -20,6 +20,7 @@
 //! The plotted values are computed from the rows alone ([`figure`]), both when the sweep plots
 //! and when [`read_csv`] reads a CSV back, so a CSV re-plots to the same figure.
 
+use crate::csv_cells::{number, quoted, shortest_or_empty};
 use crate::output::write_atomic;
 use crate::plots::{Track, line_key, plan_tracks, top_view_panels_of, write_svg};
 use models::{Current, Scenario};
@@ -27,11 +28,12 @@ use planner::plan::Mode;
 use plotters::prelude::*;
 use rayon::prelude::*;
 use scenarios::{Definition, TargetLayout};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// One of the paper's Section VI studies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Study {
     /// Energy against the target spread σ (several layout seeds per value).
     Sigma,
@@ -45,6 +47,21 @@ pub enum Study {
     Wave,
     /// Top views for K = 32 and 56 targets.
     K,
+}
+
+impl std::str::FromStr for Study {
+    type Err = String;
+
+    /// The study of this [`Study::name`].
+    fn from_str(name: &str) -> Result<Study, String> {
+        Study::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Study::ALL.iter().map(|s| s.name()).collect();
+                format!("unknown study `{name}`; allowed: {}", names.join(", "))
+            })
+    }
 }
 
 impl Study {
@@ -182,13 +199,15 @@ pub struct Point {
 
 /// One row of `<study>.csv`. A whole-plan row has `slot = 0`; the `power` study adds one row per
 /// slot (`slot = n ≥ 1`), whose energy columns are that slot's energy. NaN is an empty cell.
-#[derive(Debug, Clone, PartialEq)]
+/// The columns are the fields, by name ([`crate::csv_cells`] for the cells' formats).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Index of the point (plan) within the study.
     pub point: usize,
     /// The figure line (`Gamma_s = 3 dB`, `p_max = 20 W`, ...).
     pub series: String,
     /// The swept value (σ, Z, Γ_c, p_max, v_max^w or K).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub x: f64,
     /// Layout seed (0 when the layout is fixed).
     pub seed: u64,
@@ -197,18 +216,24 @@ pub struct Row {
     /// 0 for the plan's row, n for slot n.
     pub slot: usize,
     /// Start of the slot (s); NaN in a plan row.
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub time_s: f64,
     /// `flying` or `hovering` in a slot row; empty in a plan row.
     pub mode: String,
     /// Total energy (kJ), recomputed by the verifier (plan row) or the slot's (slot row).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub total_kj: f64,
     /// UAV propulsion energy (kJ).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub uav_propulsion_kj: f64,
     /// UAV radiated energy (kJ).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub uav_radio_kj: f64,
     /// USV energy (kJ).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub usv_kj: f64,
     /// Mission time (s).
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub mission_s: f64,
     /// Hover points of the plan.
     pub hover_points: usize,
@@ -217,24 +242,18 @@ pub struct Row {
     /// Whether the verifier accepts the plan.
     pub verified: bool,
     /// Communication power ‖w‖² of the slot (W); NaN in a plan row.
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub comm_w: f64,
     /// Sensing power Σ‖v_k‖² of the slot (W); NaN in a plan row.
+    #[serde(serialize_with = "shortest_or_empty", deserialize_with = "number")]
     pub sensing_w: f64,
     /// Why the point failed; empty when it did not.
+    #[serde(serialize_with = "quoted")]
     pub error: String,
 }
 
-/// The CSV header.
+/// The CSV header: the columns of [`Row`], in order.
 pub const HEADER: &str = "point,series,x,seed,scenario,slot,time_s,mode,total_kj,uav_propulsion_kj,uav_radio_kj,usv_kj,mission_s,hover_points,hover_slots,verified,comm_w,sensing_w,error";
-
-/// Shortest text that parses back to the same number; empty for NaN.
-fn num(x: f64) -> String {
-    if x.is_nan() {
-        String::new()
-    } else {
-        format!("{x}")
-    }
-}
 
 impl Row {
     fn failed(p: &Point, base: &str, error: String) -> Row {
@@ -263,99 +282,42 @@ impl Row {
 
     /// The row as one CSV line (no newline).
     pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
-            self.point,
-            self.series,
-            num(self.x),
-            self.seed,
-            self.scenario,
-            self.slot,
-            num(self.time_s),
-            self.mode,
-            num(self.total_kj),
-            num(self.uav_propulsion_kj),
-            num(self.uav_radio_kj),
-            num(self.usv_kj),
-            num(self.mission_s),
-            self.hover_points,
-            self.hover_slots,
-            self.verified,
-            num(self.comm_w),
-            num(self.sensing_w),
-            self.error,
-        )
+        csv_text(std::slice::from_ref(self), false)
+            .map(|t| t.trim_end_matches('\n').to_string())
+            .unwrap_or_default()
     }
+}
 
-    /// Parses a line written by [`Row::csv`].
-    pub fn parse(line: &str) -> Result<Row, String> {
-        let (head, error) = line
-            .split_once(",\"")
-            .ok_or("no quoted error field at the end")?;
-        let f: Vec<&str> = head.split(',').collect();
-        if f.len() != 18 {
-            return Err(format!("{} fields before the error, expected 18", f.len()));
-        }
-        let x = |i: usize| -> Result<f64, String> {
-            if f[i].is_empty() {
-                Ok(f64::NAN)
-            } else {
-                f[i].parse()
-                    .map_err(|_| format!("column {i}: `{}` is not a number", f[i]))
-            }
-        };
-        let n = |i: usize| -> Result<usize, String> {
-            f[i].parse()
-                .map_err(|_| format!("column {i}: `{}` is not a count", f[i]))
-        };
-        Ok(Row {
-            point: n(0)?,
-            series: f[1].to_string(),
-            x: x(2)?,
-            seed: f[3]
-                .parse()
-                .map_err(|_| format!("seed `{}` is not a number", f[3]))?,
-            scenario: f[4].to_string(),
-            slot: n(5)?,
-            time_s: x(6)?,
-            mode: f[7].to_string(),
-            total_kj: x(8)?,
-            uav_propulsion_kj: x(9)?,
-            uav_radio_kj: x(10)?,
-            usv_kj: x(11)?,
-            mission_s: x(12)?,
-            hover_points: n(13)?,
-            hover_slots: n(14)?,
-            verified: f[15]
-                .parse()
-                .map_err(|_| format!("verified `{}` is not true/false", f[15]))?,
-            comm_w: x(16)?,
-            sensing_w: x(17)?,
-            error: error
-                .strip_suffix('"')
-                .ok_or("unterminated error field")?
-                .to_string(),
-        })
+/// The text of `<study>.csv`: the header and one line per row.
+pub fn csv_text(rows: &[Row], header: bool) -> Result<String, String> {
+    crate::csv_cells::to_text(rows, header)
+}
+
+/// Reads the rows of a `<study>.csv` text (columns by name); `file` names it in errors.
+pub fn rows_of_csv(text: &str, file: &Path) -> Result<Vec<Row>, SweepError> {
+    let mut reader = crate::csv_cells::reader(text, None);
+    let mut rows = Vec::new();
+    for row in reader.deserialize::<Row>() {
+        rows.push(row.map_err(|e| SweepError::Read {
+            path: file.to_path_buf(),
+            line: e.position().map_or(0, |p| p.line() as usize),
+            message: match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => err.to_string(),
+                _ => e.to_string(),
+            },
+        })?);
     }
+    Ok(rows)
 }
 
 /// Reads a `<study>.csv` back.
 pub fn read_csv(path: &Path) -> Result<Vec<Row>, SweepError> {
-    let err = |line, message: String| SweepError::Read {
+    let text = std::fs::read_to_string(path).map_err(|e| SweepError::Read {
         path: path.to_path_buf(),
-        line,
-        message,
-    };
-    let text = std::fs::read_to_string(path).map_err(|e| err(0, e.to_string()))?;
-    let mut lines = text.lines().enumerate();
-    match lines.next() {
-        Some((_, h)) if h == HEADER => {}
-        _ => return Err(err(1, format!("expected the header `{HEADER}`"))),
-    }
-    lines
-        .filter(|(_, l)| !l.is_empty())
-        .map(|(i, l)| Row::parse(l).map_err(|m| err(i + 1, m)))
-        .collect()
+        line: 0,
+        message: e.to_string(),
+    })?;
+    rows_of_csv(&text, path)
 }
 
 /// A plotted point: mean of the successful rows at one x, with their extremes.
@@ -786,11 +748,11 @@ pub fn sweep(
         rows.sort_by_key(|r| (r.point, r.slot));
         let figure = figure(study, &rows);
         let name = study.name();
-        let mut text = format!("{HEADER}\n");
-        for r in &rows {
-            text.push_str(&r.csv());
-            text.push('\n');
-        }
+        let text = if rows.is_empty() {
+            format!("{HEADER}\n")
+        } else {
+            csv_text(&rows, true).map_err(SweepError::Write)?
+        };
         write_atomic(&options.out.join(format!("{name}.csv")), text.as_bytes())
             .map_err(|e| SweepError::Write(e.to_string()))?;
         let mut timings = String::from("point,plan_ms\n");
@@ -1079,13 +1041,32 @@ mod tests {
         let p = &points(Study::Power, &def, 1, &Values::default_for(Study::Power)).unwrap()[1];
         let mut r = Row::failed(p, "paper-default", "bad, \"very\"\nbad".into());
         assert_eq!(r.error, "bad' 'very' bad");
-        assert_eq!(Row::parse(&r.csv()).unwrap().csv(), r.csv());
+        let parse = |line: &str| {
+            rows_of_csv(&format!("{HEADER}\n{line}\n"), Path::new("t.csv")).unwrap()[0].clone()
+        };
+        assert_eq!(parse(&r.csv()).csv(), r.csv());
+        assert_eq!(
+            r.csv(),
+            "1,p_max = 15 W,15,0,paper-default,0,,,,,,,,0,0,false,,,\"bad' 'very' bad\""
+        );
         r.total_kj = 0.1 + 0.2;
         r.error.clear();
-        let back = Row::parse(&r.csv()).unwrap();
+        let back = parse(&r.csv());
         assert_eq!(back.total_kj.to_bits(), r.total_kj.to_bits());
         assert!(back.comm_w.is_nan());
         assert_eq!(back.series, "p_max = 15 W");
+        assert!(r.csv().ends_with(",\"\""), "an empty error is still a quoted cell");
+        // The header is the fields' names, in the file's historic order.
+        assert_eq!(csv_text(&[back], true).unwrap().lines().next(), Some(HEADER));
+    }
+
+    #[test]
+    fn a_bad_cell_is_an_error_naming_the_file_and_line() {
+        let text = format!("{HEADER}\n0,proposed,30,1,paper-default,0,,,forty,,,,,0,0,true,,,\"\"\n");
+        let e = rows_of_csv(&text, Path::new("sigma.csv")).unwrap_err();
+        let m = e.to_string();
+        assert!(m.starts_with("sigma.csv: line 2: "), "{m}");
+        assert!(m.contains("`forty` is not a number"), "{m}");
     }
 
     #[test]
