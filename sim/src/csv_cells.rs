@@ -150,7 +150,11 @@ mod tests {
             .unwrap();
         assert_eq!(back[1].error, "P3 failed, 'badly' at 3");
         assert_eq!(back[1].y.to_bits(), (0.1f64 + 0.2).to_bits());
-        assert_eq!(to_text(&back, true).unwrap(), text, "read and written again: the same bytes");
+        assert_eq!(
+            to_text(&back, true).unwrap(),
+            text,
+            "read and written again: the same bytes"
+        );
         assert_eq!(header_of(&rows[0]).unwrap(), ["n", "x", "y", "p", "error"]);
     }
 }

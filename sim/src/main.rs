@@ -363,8 +363,7 @@ fn plan(args: &PlanArgs) -> ExitCode {
             ExitCode::SUCCESS
         }
         Stage::Full => {
-            let (mission, report) = match sim::job::plan_scenario(&def, args.method.into(), true)
-            {
+            let (mission, report) = match sim::job::plan_scenario(&def, args.method.into(), true) {
                 Ok(m) => m,
                 Err(e) => return fail(EXIT_FAILED, &e.to_string()),
             };

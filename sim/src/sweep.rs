@@ -1055,14 +1055,21 @@ mod tests {
         assert_eq!(back.total_kj.to_bits(), r.total_kj.to_bits());
         assert!(back.comm_w.is_nan());
         assert_eq!(back.series, "p_max = 15 W");
-        assert!(r.csv().ends_with(",\"\""), "an empty error is still a quoted cell");
+        assert!(
+            r.csv().ends_with(",\"\""),
+            "an empty error is still a quoted cell"
+        );
         // The header is the fields' names, in the file's historic order.
-        assert_eq!(csv_text(&[back], true).unwrap().lines().next(), Some(HEADER));
+        assert_eq!(
+            csv_text(&[back], true).unwrap().lines().next(),
+            Some(HEADER)
+        );
     }
 
     #[test]
     fn a_bad_cell_is_an_error_naming_the_file_and_line() {
-        let text = format!("{HEADER}\n0,proposed,30,1,paper-default,0,,,forty,,,,,0,0,true,,,\"\"\n");
+        let text =
+            format!("{HEADER}\n0,proposed,30,1,paper-default,0,,,forty,,,,,0,0,true,,,\"\"\n");
         let e = rows_of_csv(&text, Path::new("sigma.csv")).unwrap_err();
         let m = e.to_string();
         assert!(m.starts_with("sigma.csv: line 2: "), "{m}");

@@ -253,7 +253,11 @@ fn complete_lines(text: &str) -> &str {
 
 /// Reads the rows of `runs.csv` (with its header) or of `runs.csv.part` (`part`: without one),
 /// by run index; the rows hold the file's (rounded) numbers and no timings.
-pub(crate) fn read_runs(text: &str, part: bool, file: &Path) -> Result<BTreeMap<usize, Row>, String> {
+pub(crate) fn read_runs(
+    text: &str,
+    part: bool,
+    file: &Path,
+) -> Result<BTreeMap<usize, Row>, String> {
     let text = complete_lines(text);
     let names = csv_cells::header_of(&RunLine::default())?;
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
@@ -401,6 +405,9 @@ mod tests {
         assert_eq!(s.plan_ms.mean, 1050.0);
         assert_eq!(s.plan_ms.p95, 1900.0);
         assert_eq!(s.loop_ms.p50, 10.0);
-        assert_eq!(timings_text(&[], true).unwrap(), "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms\n");
+        assert_eq!(
+            timings_text(&[], true).unwrap(),
+            "run,plan_ms,loop_ms,replan_mean_ms,replan_p99_ms\n"
+        );
     }
 }

@@ -90,7 +90,11 @@ impl StudyMeta {
     /// differs, a definition's field by its scenario-file key (`params.gamma_c`,
     /// `monte_carlo.fading`, `layout.seed`). `same_shard` also compares the shard index, not
     /// only the shard count.
-    pub fn difference(&self, other: &StudyMeta, same_shard: bool) -> Option<(String, String, String)> {
+    pub fn difference(
+        &self,
+        other: &StudyMeta,
+        same_shard: bool,
+    ) -> Option<(String, String, String)> {
         let shard = |m: &StudyMeta| match (m.shard, same_shard) {
             (None, true) => "none".to_string(),
             (Some((i, n)), true) => format!("{i}/{n}"),
@@ -213,8 +217,11 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let mut v = serde_json::to_value(m).unwrap();
         edit(&mut v);
-        std::fs::write(dir.path().join(STUDY_FILE), serde_json::to_string_pretty(&v).unwrap())
-            .unwrap();
+        std::fs::write(
+            dir.path().join(STUDY_FILE),
+            serde_json::to_string_pretty(&v).unwrap(),
+        )
+        .unwrap();
         read_meta(dir.path())
     }
 
@@ -224,7 +231,10 @@ mod tests {
         for p in parents {
             at = at.get_mut(*p).unwrap();
         }
-        assert!(at.as_object_mut().unwrap().remove(*last).is_some(), "{path:?}");
+        assert!(
+            at.as_object_mut().unwrap().remove(*last).is_some(),
+            "{path:?}"
+        );
     }
 
     #[test]
@@ -235,7 +245,10 @@ mod tests {
         // As a sim would have written it before these fields (and the whole `[truth]` table)
         // existed: each reads as its default, which the study ran with.
         let old = edited(&m, |v| {
-            remove(v, &["definition", "scenario", "planner", "hover_link_reserve_db"]);
+            remove(
+                v,
+                &["definition", "scenario", "planner", "hover_link_reserve_db"],
+            );
             remove(v, &["definition", "scenario", "params", "rotor_area"]);
             remove(v, &["definition", "scenario", "truth"]);
             remove(v, &["definition", "monte_carlo", "thrust_fraction_min"]);
@@ -257,10 +270,7 @@ mod tests {
         );
         let mut other = m.clone();
         other.definition.monte_carlo.fading = false;
-        assert_eq!(
-            m.difference(&other, true).unwrap().0,
-            "monte_carlo.fading"
-        );
+        assert_eq!(m.difference(&other, true).unwrap().0, "monte_carlo.fading");
         let mut other = m.clone();
         other.definition.scenario.targets[3].x += 1e-9;
         assert_eq!(m.difference(&other, true).unwrap().0, "targets[3][0]");
@@ -293,6 +303,9 @@ mod tests {
             v["definition"]["scenario"]["params"]["no_such_key"] = Value::Bool(true);
         })
         .unwrap_err();
-        assert!(e.contains("not a study file") && e.contains("no_such_key"), "{e}");
+        assert!(
+            e.contains("not a study file") && e.contains("no_such_key"),
+            "{e}"
+        );
     }
 }

@@ -165,9 +165,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<StudySummary, MergeError> {
         }
         let timings_path = d.join(TIMINGS_FILE);
         if let Some(text) = files::read_if_there(&timings_path).map_err(MergeError::Invalid)? {
-            timings.extend(
-                files::read_timings(&text, &timings_path).map_err(MergeError::Invalid)?,
-            );
+            timings.extend(files::read_timings(&text, &timings_path).map_err(MergeError::Invalid)?);
         }
         rows_of_all.extend(rows);
     }

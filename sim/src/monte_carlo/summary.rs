@@ -250,4 +250,3 @@ pub struct TimingSummary {
     /// A run's mean replan time per slot (ms).
     pub replan_mean_ms: TimeStats,
 }
-
