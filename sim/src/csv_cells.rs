@@ -21,16 +21,11 @@ pub(crate) fn writer<W: std::io::Write>(w: W, header: bool) -> csv::Writer<W> {
         .from_writer(w)
 }
 
-/// A reader of one of the files. `header`: the first line names the columns; without it (the
-/// headerless `runs.csv.part`), `columns` are the names.
-pub(crate) fn reader<'a>(text: &'a str, columns: Option<&[&str]>) -> csv::Reader<&'a [u8]> {
-    let mut r = csv::ReaderBuilder::new()
-        .has_headers(columns.is_none())
-        .from_reader(text.as_bytes());
-    if let Some(names) = columns {
-        r.set_headers(csv::StringRecord::from(names.to_vec()));
-    }
-    r
+/// A reader of one of the files, whose first line names the columns.
+pub(crate) fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(text.as_bytes())
 }
 
 /// The serialized rows of `rows` with the header (`header`) or without, as text.
@@ -136,7 +131,7 @@ mod tests {
         );
         // Columns by name: a file with its columns in another order reads the same.
         let shuffled = "error,p,y,x,n\n\"\",1e-4,,0.250000,1\n";
-        let back: Vec<Line> = reader(shuffled, None)
+        let back: Vec<Line> = reader(shuffled)
             .deserialize()
             .collect::<Result<_, _>>()
             .unwrap();
@@ -144,7 +139,7 @@ mod tests {
         assert_eq!(back[0].x, 0.25);
         assert!(back[0].y.is_nan());
         assert_eq!(back[0].p, 1e-4);
-        let back: Vec<Line> = reader(&text, None)
+        let back: Vec<Line> = reader(&text)
             .deserialize()
             .collect::<Result<_, _>>()
             .unwrap();

@@ -295,7 +295,7 @@ pub fn csv_text(rows: &[Row], header: bool) -> Result<String, String> {
 
 /// Reads the rows of a `<study>.csv` text (columns by name); `file` names it in errors.
 pub fn rows_of_csv(text: &str, file: &Path) -> Result<Vec<Row>, SweepError> {
-    let mut reader = crate::csv_cells::reader(text, None);
+    let mut reader = crate::csv_cells::reader(text);
     let mut rows = Vec::new();
     for row in reader.deserialize::<Row>() {
         rows.push(row.map_err(|e| SweepError::Read {

@@ -259,9 +259,18 @@ pub(crate) fn read_runs(
     file: &Path,
 ) -> Result<BTreeMap<usize, Row>, String> {
     let text = complete_lines(text);
-    let names = csv_cells::header_of(&RunLine::default())?;
-    let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut reader = csv_cells::reader(text, part.then_some(names.as_slice()));
+    // The part file has no header line: its rows are read under today's header (the csv
+    // crate deserializes a headerless file by position, which a row of nested fields cannot
+    // be read by).
+    let with_header;
+    let text = if part {
+        let names = csv_cells::header_of(&RunLine::default())?;
+        with_header = format!("{}\n{text}", names.join(","));
+        with_header.as_str()
+    } else {
+        text
+    };
+    let mut reader = csv_cells::reader(text);
     let mut rows = BTreeMap::new();
     for line in reader.deserialize::<RunLine>() {
         let line = line.map_err(|e| format!("{}: {e}", file.display()))?;
@@ -273,7 +282,7 @@ pub(crate) fn read_runs(
 /// Reads `timings.csv` by run index (the last line of a run wins; a torn last line is dropped).
 pub(crate) fn read_timings(text: &str, file: &Path) -> Result<BTreeMap<usize, TimingLine>, String> {
     let mut rows = BTreeMap::new();
-    for line in csv_cells::reader(complete_lines(text), None).deserialize::<TimingLine>() {
+    for line in csv_cells::reader(complete_lines(text)).deserialize::<TimingLine>() {
         let line = line.map_err(|e| format!("{}: {e}", file.display()))?;
         rows.insert(line.run, line);
     }
@@ -373,7 +382,9 @@ mod tests {
         // The part file has no header; its torn last line is dropped.
         let torn = format!("{LINES}0,14782604");
         let part = read_runs(&torn, true, Path::new("runs.csv.part")).unwrap();
-        assert_eq!(part, rows);
+        assert_eq!(part.len(), 2);
+        // (Rows hold NaN, which no row equals: compared as the text they write.)
+        assert_eq!(runs_text(part.values(), true).unwrap(), text);
     }
 
     #[test]
