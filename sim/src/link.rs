@@ -57,11 +57,6 @@ impl LinkProcess {
         }
     }
 
-    /// The resolved model; `None` without fading.
-    pub fn model(&self) -> Option<&LinkModel> {
-        self.model.as_ref()
-    }
-
     /// Slot `n`: draws the coefficient (or takes `forced`, for tests that need a given fade),
     /// observes this slot's pilot, and returns what the channel state lets the replanner know.
     pub fn slot(&mut self, n: usize, forced: Option<Complex64>) -> LinkSlot {
