@@ -40,7 +40,8 @@
 //!    lengthens the hover as in step 3; otherwise the sensing shares of targets that have
 //!    later slots in the hover are scaled down, as little as fits (to 1/64, by bisection): the
 //!    rescaling of the next slots makes them up, so nothing is lost yet;
-//! 3. in a hover's last slot, the hover is lengthened by a slot (at most
+//! 3. in a hover's last slot, or, where the loop learns the channel, in any slot of the hover
+//!    that holds a target's last planned share, the hover is lengthened by a slot (at most
 //!    [`MAX_HOVER_EXTENSION`] per hover, [`MAX_HOVER_EXTENSION_BLIND`] under channel state
 //!    `none`): every share, the
 //!    last ones too, is scaled down as little as fits beside the link at ε (if not even the
@@ -432,6 +433,18 @@ impl<'a> Mpc<'a> {
     /// energy overrun.
     fn may_extend(&self, n: usize) -> bool {
         n == self.span_of(n).last && self.lengthened_by(n) < self.max_extension()
+    }
+
+    /// Whether slot `n`, holding a target's last planned share, may be flown again rather than
+    /// relax the link (rule step 3): in the hover's last slot as [`Mpc::may_extend`]; in an
+    /// earlier slot only under fading that the loop learns, so that the repeat meets the fade
+    /// as the next slot's estimate shows it (the hover's lengthenings count against the same
+    /// [`Mpc::max_extension`]). Without fading a repeat would meet the same link.
+    fn may_repeat(&self, n: usize) -> bool {
+        self.may_extend(n)
+            || (self.scenario.truth.fading
+                && self.learns_channel()
+                && self.lengthened_by(n) < self.max_extension())
     }
 
     /// The most slots a hover may be lengthened by: [`MAX_HOVER_EXTENSION`] when the loop
@@ -1004,7 +1017,7 @@ impl<'a> Mpc<'a> {
         // When not even the link alone closes at ε, the link is designed for the least relaxed
         // outage bound at which it closes alone, and what sensing fits beside it stays: the
         // repeated slot makes the rest up, so the link need not give way to the last shares.
-        if last.iter().any(|&l| l) && self.may_extend(n) {
+        if last.iter().any(|&l| l) && self.may_repeat(n) {
             let all = |f: f64| scaled(&|_| f);
             let lengthened = |e: f64, xe: f64, params: &models::Params| {
                 largest(&all, params).map(|(less, b)| {

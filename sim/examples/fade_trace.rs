@@ -35,7 +35,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let bad: Vec<usize> = records
             .iter()
             .enumerate()
-            .filter(|(_, r)| !(r.rate_ok && r.power_ok && r.speed_ok) || r.contact)
+            .filter(|(_, r)| {
+                !(r.rate_ok && r.power_ok && r.speed_ok) || r.contact || r.clearance < -1e-6
+            })
             .map(|(k, _)| k)
             .collect();
         for &k in &bad {
@@ -45,7 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for r in &records[k.saturating_sub(6)..(k + 3).min(records.len())] {
                 let d = (r.realized_uav - r.realized_usv).norm();
                 println!(
-                    "  {:3} {:9} {:7.2} {:9.2} {:6.2} {:8.1e} {:6} {:4.2} {:5} {:6.1} {:6.3} {:6.1} {:5.2} {:5.2} {}{}{}{}",
+                    "  {:3} {:9} {:7.2} {:9.2} {:6.2} {:8.1e} {:6} {:4.2} {:5} {:6.1} {:6.3} {:6.1} {:5.2} {:5.2} {}{}{}{}{}",
                     r.n,
                     format!("{:?}", r.mode),
                     10.0 * r.fading_gain.log10(),
@@ -64,6 +66,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     if r.power_ok { "" } else { " POWER" },
                     if r.speed_ok { "" } else { " SPEED" },
                     if r.contact { " CONTACT" } else { "" },
+                    if r.clearance < -1e-6 {
+                        format!(" INSIDE {:.3} m", -r.clearance)
+                    } else {
+                        String::new()
+                    },
                 );
             }
         }

@@ -55,11 +55,11 @@ impl Default for RunOptions {
 }
 
 /// The replanner keeps the USV's set-points this many standard deviations of the position
-/// measurements' noise beyond the obstacles' safety circles (`MpcOptions::obstacle_margin`):
-/// measured on 60 Monte Carlo runs of `paper-default` (noise 0.3 m), a margin of 1 m left one
-/// slot inside a circle, 0.5 m 18 and none 20 (a measured position inside the margin is pushed
-/// out, so the margin has to exceed the noise to help).
-pub const OBSTACLE_NOISE_SIGMAS: f64 = 10.0 / 3.0;
+/// measurements' noise beyond the obstacles' safety circles (`MpcOptions::obstacle_margin`;
+/// 1.5 m at the Monte Carlo study's 0.3 m): a measured position inside the margin is pushed
+/// out, so the margin has to exceed the noise, and the USV's tracking error in a slot of gusts
+/// on top of it (10/3 left three of 400 runs, seeds 1 and 2, up to 0.45 m inside a circle).
+pub const OBSTACLE_NOISE_SIGMAS: f64 = 5.0;
 
 /// A deterministic standard normal draw for `(seed, a, b)` (SplitMix64 and Box-Muller), so that
 /// runs do not depend on thread scheduling.

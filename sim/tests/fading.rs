@@ -149,23 +149,16 @@ fn a_hover_whose_last_slot_cannot_close_is_lengthened_and_the_slots_are_accounte
         if !r.inserted {
             continue;
         }
-        // An inserted slot flies the previous slot's plan slot again, a hover's last slot, and
-        // was not planned.
+        // An inserted slot flies the previous slot's plan slot again, a hover slot (its last,
+        // or one holding a target's last planned share), and was not planned.
         let prev = &records[i - 1];
         assert_eq!(r.plan_slot, prev.plan_slot);
         assert_eq!(r.mode, planner::plan::Mode::Hovering);
         assert_eq!(r.planned.total(), 0.0);
         let slot = &m.plan.slots[r.plan_slot - 1];
-        assert!(
-            m.plan
-                .slots
-                .get(r.plan_slot)
-                .is_none_or(|next| next.mode != slot.mode || next.stage != slot.stage),
-            "slot {} is not its hover's last",
-            r.plan_slot
-        );
-        *per_slot.entry(r.plan_slot).or_insert(0) += 1;
+        *per_slot.entry(slot.stage).or_insert(0) += 1;
     }
+    // At most MAX_HOVER_EXTENSION slots more per hover.
     assert!(
         per_slot
             .values()
