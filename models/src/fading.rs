@@ -1,6 +1,6 @@
 //! Small-scale fading of the UAV-USV link and what the replanner knows of it: the statistical
-//! model behind the in-loop outage bound. The random draws live in the simulator
-//! (`sim::link`); this module holds the distributions, the estimator and the quantile that the
+//! model behind the in-loop outage bound. The random draws live in the simulator (its link
+//! module); this module holds the distributions, the estimator and the quantile that the
 //! replanner designs for, and never draws anything.
 //!
 //! **The process.** The coefficient ι of eq. (Ch) is Rician with K-factor `K` and unit mean

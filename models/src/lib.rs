@@ -6,6 +6,24 @@
 //!
 //! Nothing here calls a solver. The planner, the verifier and the simulator all evaluate the
 //! model through these functions, so that they agree by construction.
+//!
+//! # Example
+//!
+//! The link's reach under the paper's Table I: the 3-D distance at which an MRT beam of half
+//! of `p_max` meets Γ_c, what it leaves horizontally at the UAV's altitude, and the power that
+//! distance needs (the inverse):
+//!
+//! ```
+//! use models::{Params, thresholds};
+//!
+//! let p = Params::default();
+//! let d_c = thresholds::comm_distance(&p, p.gamma_c, 0.5 * p.p_max);
+//! let reach = thresholds::horizontal_reach(&p, d_c).expect("D_c exceeds the altitude");
+//! assert!(reach > 0.0 && reach < d_c);
+//! let power = thresholds::comm_power_for_distance(&p, d_c);
+//! assert!((power / (0.5 * p.p_max) - 1.0).abs() < 1e-9);
+//! println!("D_c = {d_c:.1} m, {reach:.1} m across the water");
+//! ```
 
 pub mod array;
 pub mod channel;

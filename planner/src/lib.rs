@@ -2,6 +2,31 @@
 //! stage optimization (Section IV), the baselines and the independent constraint verifier.
 //!
 //! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
+//!
+//! The entry points: [`plan`] (the paper's method: hover points, their order, then every stage;
+//! [`plan_with_progress`] reports its phases), [`plan_method`] (the paper's two baselines as
+//! well), [`plan_hover`] (Section III alone) and [`verify`] (every constraint of (P1) evaluated
+//! again with the model's functions alone); [`mpc::Mpc`] is the in-loop replanner the simulator
+//! drives slot by slot.
+//!
+//! # Example
+//!
+//! ```
+//! let def = scenarios::builtin("paper-default")?;
+//! let mission = planner::plan(&def.scenario)?;
+//! let plan = &mission.plan;
+//! let report = planner::verify(&def.scenario, plan);
+//! assert!(report.ok(), "every constraint of (P1) holds");
+//! // The verifier recomputes the energy from the slots: it agrees with the plan's.
+//! assert!((report.energy_kj.total / plan.energy_kj.total - 1.0).abs() < 1e-4);
+//! println!(
+//!     "{} hover points, {} slots, {:.2} kJ",
+//!     plan.hover_points.len(),
+//!     plan.slots.len(),
+//!     plan.energy_kj.total
+//! );
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod baseline;
 pub mod conic;

@@ -462,6 +462,30 @@ pub fn plan_with_progress(
     Ok(mission)
 }
 
+/// Whether P5 meets hover `e` of `hover` (starting at `starts[e]`) with `extra` slots more than
+/// planned, within the hover budget's tolerance.
+fn p5_meets(
+    scenario: &Scenario,
+    params: &models::Params,
+    hover: &HoverPlan,
+    starts: &[f64],
+    e: usize,
+    extra: usize,
+) -> bool {
+    let point = &hover.points[e];
+    hover_stage(
+        scenario,
+        &scenario.current,
+        params,
+        point,
+        point.usv_arrive,
+        point.hover_slots + extra,
+        starts[e],
+    )
+    .solve(None)
+    .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE)
+}
+
 /// Under a cap, the slots to add to each hover `unmet` of a candidate, the hovers that P6
 /// alone meets at no probed length, or why the candidate is skipped before its stages are
 /// planned. The stages lengthen such a hover through the ladder 0, 1, 2, 4, ... extra slots
@@ -505,20 +529,7 @@ fn affordable_lengths(
         .par_iter()
         .with_max_len(1)
         .map(|&e| {
-            let point = &hover.points[e];
-            let meets = |extra: usize| {
-                hover_stage(
-                    scenario,
-                    &scenario.current,
-                    &params,
-                    point,
-                    point.usv_arrive,
-                    point.hover_slots + extra,
-                    starts[e],
-                )
-                .solve(None)
-                .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE)
-            };
+            let meets = |extra: usize| p5_meets(scenario, &params, hover, &starts, e, extra);
             let longest = *rungs.last().expect("the planned length");
             if meets(0) {
                 Ok(0)
@@ -1272,20 +1283,9 @@ mod tests {
         // P5 at each rung of the ladder, as the stages would try them.
         let first_met = |hover: &HoverPlan, e: usize| {
             let starts = hover_start_times(&s, hover);
-            let point = &hover.points[e];
-            [0, 1, 2, 4, 8, 16, 32].into_iter().find(|&extra| {
-                hover_stage(
-                    &s,
-                    &s.current,
-                    &params,
-                    point,
-                    point.usv_arrive,
-                    point.hover_slots + extra,
-                    starts[e],
-                )
-                .solve(None)
-                .is_ok_and(|sol| sol.excess <= HOVER_EXCESS_TOLERANCE)
-            })
+            [0, 1, 2, 4, 8, 16, 32]
+                .into_iter()
+                .find(|&extra| p5_meets(&s, &params, hover, &starts, e, extra))
         };
         let mut lengthened = 0;
         for c in &list {

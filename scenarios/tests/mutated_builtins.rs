@@ -20,18 +20,17 @@ use std::path::Path;
 const CASES: u32 = 20_000;
 
 /// The built-in files, as the loader sees them.
-const FILES: &[(&str, &str)] = &[
-    ("paper-default", include_str!("../data/paper-default.toml")),
-    ("wave3", include_str!("../data/wave3.toml")),
-    ("wave-3", include_str!("../data/wave-3.toml")),
-    ("k32", include_str!("../data/k32.toml")),
-    ("k56", include_str!("../data/k56.toml")),
-    ("sigma30", include_str!("../data/sigma30.toml")),
-    ("sigma50", include_str!("../data/sigma50.toml")),
-    ("gs1", include_str!("../data/gs1.toml")),
-    ("gs5", include_str!("../data/gs5.toml")),
-    ("pmax15", include_str!("../data/pmax15.toml")),
-];
+fn files() -> Vec<(&'static str, &'static str)> {
+    scenarios::builtin_names()
+        .into_iter()
+        .map(|n| {
+            (
+                n,
+                scenarios::builtin::builtin_text(n).expect("a built-in's text"),
+            )
+        })
+        .collect()
+}
 
 /// Values at the edges of TOML's numbers and of the model's ranges, and of the wrong type.
 const WEIRD: &[&str] = &[
@@ -325,13 +324,14 @@ fn mutated_builtin_files_load_or_give_a_one_line_error_and_never_panic() {
     };
     let mut runner = TestRunner::new(config);
     let outcomes = std::cell::RefCell::new(Outcomes::default());
+    let files = files();
     let strategy = (
-        0..FILES.len(),
+        0..files.len(),
         prop::collection::vec(mutation(), 1..=4usize),
     );
     let t0 = std::time::Instant::now();
     let result = runner.run(&strategy, |(file, mutations)| {
-        let (name, original) = FILES[file];
+        let (name, original) = files[file];
         let text = apply(original, &mutations);
         let loaded = std::panic::catch_unwind(|| scenarios::load_str(&text, "mutant.toml", &dir))
             .map_err(|_| {

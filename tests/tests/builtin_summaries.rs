@@ -1,21 +1,16 @@
 //! Cross-crate: every built-in scenario loads through the simulator's loader, validates in the
 //! model, and its terminal summary reports the distance thresholds `docs/model.md` §6 pins.
 
-use sim::cli::ScenarioArgs;
+use sim::{PlannerOverrides, ScenarioSource};
 
 #[test]
 fn every_builtin_loads_and_summarizes_with_the_spec_thresholds() {
     for name in scenarios::builtin_names() {
-        let args = ScenarioArgs {
-            scenario: Some(name.to_string()),
-            scenario_file: None,
-            out: None,
-            probed_hover_lengths: false,
-        };
-        let def = sim::load_scenario(&args).unwrap();
+        let source = ScenarioSource::Builtin(name.to_string());
+        let def = sim::load_scenario(&source, &PlannerOverrides::default()).unwrap();
         def.scenario.validate().unwrap();
         assert_eq!(
-            sim::out_dir(&args, &def),
+            sim::default_out_dir(&def),
             std::path::PathBuf::from("out").join(name)
         );
         let text = sim::summary::scenario_summary(&def.scenario);
