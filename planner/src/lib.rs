@@ -3,9 +3,9 @@
 //!
 //! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
 //!
-//! The entry points: [`plan`] (the paper's method: hover points, their order, then every stage;
+//! The entry points: [`plan()`] (the paper's method: hover points, their order, then every stage;
 //! [`plan_with_progress`] reports its phases), [`plan_method`] (the paper's two baselines as
-//! well), [`plan_hover`] (Section III alone) and [`verify`] (every constraint of (P1) evaluated
+//! well), [`plan_hover`] (Section III alone) and [`verify()`] (every constraint of (P1) evaluated
 //! again with the model's functions alone); [`mpc::Mpc`] is the in-loop replanner the simulator
 //! drives slot by slot.
 //!

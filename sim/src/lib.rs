@@ -35,7 +35,7 @@
 //! ```
 //!
 //! [`job::run_scenario`] does the same and writes `out/<scenario>/` as `sim run` does;
-//! [`compare::compare`], [`sweep::sweep`], [`findings::findings`] and [`monte_carlo::study`] are
+//! [`compare::compare`], [`sweep::sweep`], [`findings::measure`] and [`monte_carlo::study`] are
 //! the studies.
 //!
 //! # Features

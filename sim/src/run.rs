@@ -4,8 +4,8 @@
 //! *realized* state (positions at the end of the slot, the beams actually used), the USV's energy
 //! with the *true* current: the same functions the verifier applies to the plan, so planned and
 //! realized numbers are comparable term by term. The link's rate uses the slot's true fading
-//! coefficient ([`crate::link`]); the replanner is told only what the scenario's channel state
-//! gives it.
+//! coefficient (the crate's `link` module); the replanner is told only what the scenario's
+//! channel state gives it.
 
 use crate::link::LinkProcess;
 use crate::world::{World, WorldOptions};

@@ -199,7 +199,7 @@ pub struct Point {
 
 /// One row of `<study>.csv`. A whole-plan row has `slot = 0`; the `power` study adds one row per
 /// slot (`slot = n ≥ 1`), whose energy columns are that slot's energy. NaN is an empty cell.
-/// The columns are the fields, by name ([`crate::csv_cells`] for the cells' formats).
+/// The columns are the fields, by name (the crate's `csv_cells` gives the cells' formats).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Index of the point (plan) within the study.
