@@ -239,9 +239,14 @@ fn planar_array(scenario: &mut toml::Table) -> Result<bool, String> {
             .iter()
             .find_map(|(f, v)| v.is_some().then_some(*f))
         {
+            // Quoted on one line whatever it holds (a TOML string with a newline would be
+            // written as a multi-line string).
             let array = params
                 .get("array")
-                .map_or("\"vertical\"".to_string(), |a| a.to_string());
+                .map_or("\"vertical\"".to_string(), |a| match a {
+                    toml::Value::String(s) => format!("{s:?}"),
+                    other => other.to_string().replace('\n', " "),
+                });
             return Err(format!(
                 "params.{field} is only used with array = \"planar\" (this file has array = {array})"
             ));

@@ -548,3 +548,13 @@ fn the_link_keys_of_truth_and_monte_carlo_load_and_bad_values_are_named() {
         rejects(&format!("{GOOD}\n[{table}]\n{line}\n"), &needles);
     }
 }
+
+#[test]
+fn a_value_with_a_newline_is_quoted_on_the_errors_one_line() {
+    // Found by the `load` fuzz target: the array's value was quoted as a TOML multi-line string.
+    let text = GOOD.replace(
+        "[current]",
+        "[params]\narray = \"QQ\\nar\"\nantennas_x = 2\nantennas_y = 2\n[current]",
+    );
+    rejects(&text, &["params.antennas_x", "\"QQ\\nar\""]);
+}
