@@ -11,6 +11,16 @@ use std::time::Duration;
 /// How long a plan runs before its progress is shown.
 pub const SHOW_AFTER: Duration = Duration::from_secs(2);
 
+/// A study's bar of `len` steps: drawn when `enabled` and stderr is a terminal, hidden
+/// otherwise (so a pipe or a log file never sees it).
+pub fn study_bar(enabled: bool, len: usize) -> ProgressBar {
+    if enabled && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        ProgressBar::new(len as u64)
+    } else {
+        ProgressBar::hidden()
+    }
+}
+
 /// A [`planner::progress::Progress`] drawn by indicatif. Dropping it clears the bar.
 pub struct TerminalProgress {
     bar: ProgressBar,

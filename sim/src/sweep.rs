@@ -716,11 +716,7 @@ pub fn sweep(
                 .map(|p| (study, p)),
         );
     }
-    let bar = if options.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        indicatif::ProgressBar::new(jobs.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress::study_bar(options.progress, jobs.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()

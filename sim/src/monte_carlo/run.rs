@@ -195,11 +195,7 @@ pub fn study(def: &Definition, options: &StudyOptions) -> Result<StudySummary, S
             .map_err(|e| format!("{}: {e}", path.display()))
     };
     let (sink, timing_sink) = (append(&part)?, append(&timings_path)?);
-    let bar = if options.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        indicatif::ProgressBar::new(todo.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress::study_bar(options.progress, todo.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()
