@@ -40,7 +40,7 @@
 //!    lengthens the hover as in step 3; otherwise the sensing shares of targets that have
 //!    later slots in the hover are scaled down, as little as fits (to 1/64, by bisection): the
 //!    rescaling of the next slots makes them up, so nothing is lost yet;
-//! 3. in a hover's last slot, or, where the loop learns the channel, in any slot of the hover
+//! 3. in a hover's last slot, or, under fading the loop learns, in any slot of the hover
 //!    that holds a target's last planned share, the hover is lengthened by a slot (at most
 //!    [`MAX_HOVER_EXTENSION`] per hover, [`MAX_HOVER_EXTENSION_BLIND`] under channel state
 //!    `none`): every share, the
