@@ -46,6 +46,7 @@
 
 pub mod compare;
 mod csv_cells;
+pub mod env;
 pub mod findings;
 pub mod job;
 pub(crate) mod link;
