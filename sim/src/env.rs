@@ -62,6 +62,8 @@ use serde::{Deserialize, Serialize};
 pub const HEADER_LEN: usize = 13;
 /// Observation entries per target.
 pub const PER_TARGET: usize = 4;
+/// Every observation entry is clipped to ±this (a vehicle 10 scenario sizes away, say).
+pub const OBSERVATION_BOUND: f64 = 10.0;
 /// Action entries: UAV velocity (2), USV velocity (2), sense (1).
 pub const ACTION_LEN: usize = 5;
 
@@ -370,7 +372,7 @@ impl Env {
     }
 
     /// The observation (float32, [`Env::observation_len`] entries), each entry scaled to
-    /// about [-1, 1]; `L` is the scenario's size (the largest distance of the start or a
+    /// about [-1, 1] and clipped to ±[`OBSERVATION_BOUND`]; `L` is the scenario's size (the largest distance of the start or a
     /// target from the end point):
     ///
     /// | entries | what |
@@ -425,7 +427,9 @@ impl Env {
                 None => o.extend([0.0; PER_TARGET]),
             }
         }
-        o.into_iter().map(|x| x as f32).collect()
+        o.into_iter()
+            .map(|x| x.clamp(-OBSERVATION_BOUND, OBSERVATION_BOUND) as f32)
+            .collect()
     }
 
     /// The power (W) the link alone needs for Γ_c with the vehicles at `uav` and `usv`, at

@@ -111,6 +111,20 @@ pub fn plan_scenario(
     Ok((mission, report))
 }
 
+/// `summary.json`: the run's accounting, whether the verifier accepted the plan, its margins
+/// and the mission's stages.
+pub fn summary_value(
+    mission: &Mission,
+    verify: &VerifyReport,
+    summary: &RunSummary,
+) -> Result<serde_json::Value, String> {
+    let mut value = serde_json::to_value(summary).map_err(|e| e.to_string())?;
+    value["plan_verified"] = serde_json::Value::Bool(verify.ok());
+    value["plan_margins"] = serde_json::to_value(&verify.margins).map_err(|e| e.to_string())?;
+    value["stages"] = serde_json::to_value(&mission.stages).map_err(|e| e.to_string())?;
+    Ok(value)
+}
+
 /// Writes a run's files into `out` and returns their paths.
 fn write_outputs(
     def: &Definition,
@@ -142,11 +156,7 @@ fn write_outputs(
     write_atomic(&path, timings.as_bytes()).map_err(e)?;
     files.push(path);
     let path = out.join("summary.json");
-    let mut value = serde_json::to_value(summary).map_err(|e| e.to_string())?;
-    value["plan_verified"] = serde_json::Value::Bool(verify.ok());
-    value["plan_margins"] = serde_json::to_value(&verify.margins).map_err(|e| e.to_string())?;
-    value["stages"] = serde_json::to_value(&mission.stages).map_err(|e| e.to_string())?;
-    write_json(&path, &value).map_err(e)?;
+    write_json(&path, &summary_value(mission, verify, summary)?).map_err(e)?;
     files.push(path);
     #[cfg(feature = "recording")]
     if recording {
