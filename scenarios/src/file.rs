@@ -296,17 +296,28 @@ pub(crate) fn parse(text: &str, file: &str, origin: &Origin<'_>) -> Result<Defin
         file: file.to_string(),
         message,
     };
+    // A merged table has no text to point into: its errors name the key's path instead.
+    let from_table = |table: toml::Table| -> Result<RawScenario, LoadError> {
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let path = e.path().to_string();
+            let message = toml_message(None, e.inner());
+            LoadError::Parse {
+                file: file.to_string(),
+                message: if path == "." {
+                    message
+                } else {
+                    format!("{path}: {message}")
+                },
+            }
+        })
+    };
     let mut table: toml::Table = text.parse().map_err(|e| parse_err(Some(text), e))?;
     let raw: RawScenario = if table.contains_key("extends") {
         let mut merged = resolve(file, table, origin, 0)?;
         planar_array(&mut merged).map_err(invalid)?;
-        toml::Value::Table(merged)
-            .try_into()
-            .map_err(|e| parse_err(None, e))?
+        from_table(merged)?
     } else if planar_array(&mut table).map_err(invalid)? {
-        toml::Value::Table(table)
-            .try_into()
-            .map_err(|e| parse_err(None, e))?
+        from_table(table)?
     } else {
         // Straight from the text so that errors carry line and column.
         toml::from_str(text).map_err(|e| parse_err(Some(text), e))?

@@ -558,3 +558,16 @@ fn a_value_with_a_newline_is_quoted_on_the_errors_one_line() {
     );
     rejects(&text, &["params.antennas_x", "\"QQ\\nar\""]);
 }
+
+#[test]
+fn a_wrong_type_in_an_extending_file_names_the_key() {
+    // Merged with its base, the file has no text to point into: the key's path says where.
+    rejects(
+        "extends = \"paper-default\"\nname = \"x\"\n[params]\ngamma_c = \"high\"\n",
+        &["params.gamma_c", "invalid type"],
+    );
+    rejects(
+        "extends = \"paper-default\"\nname = \"x\"\n[truth]\nnoise = [1]\n",
+        &["truth.noise"],
+    );
+}
