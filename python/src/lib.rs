@@ -19,7 +19,7 @@ mod studies;
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
-    _native,
+    isac_uav_usv,
     PlanError,
     pyo3::exceptions::PyRuntimeError,
     "The planner could not plan the scenario (the message says which step and why)."
