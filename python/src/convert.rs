@@ -87,9 +87,9 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
 pub fn dict_to_table(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table> {
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
-        let key: String = k.extract().map_err(|_| {
-            PyValueError::new_err(format!("{path}: keys must be strings, not {k}"))
-        })?;
+        let key: String = k
+            .extract()
+            .map_err(|_| PyValueError::new_err(format!("{path}: keys must be strings, not {k}")))?;
         let here = if path.is_empty() {
             key.clone()
         } else {
@@ -127,10 +127,7 @@ pub fn csv_columns<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyDi
             let v: Vec<bool> = col.iter().map(|c| c == "true").collect();
             d.set_item(name, PyArray1::from_vec(py, v))?;
         } else if nonempty().all(|c| c.parse::<f64>().is_ok()) && nonempty().count() > 0 {
-            let v: Vec<f64> = col
-                .iter()
-                .map(|c| c.parse().unwrap_or(f64::NAN))
-                .collect();
+            let v: Vec<f64> = col.iter().map(|c| c.parse().unwrap_or(f64::NAN)).collect();
             d.set_item(name, PyArray1::from_vec(py, v))?;
         } else {
             d.set_item(name, PyList::new(py, col)?)?;

@@ -9,6 +9,9 @@ use pyo3::types::PyDict;
 use sim::env::{Env, EnvOptions};
 use std::sync::Mutex;
 
+/// Gymnasium's step: `(observation, reward, terminated, truncated, info)`.
+type StepResult = (Py<PyAny>, f64, bool, bool, Py<PyAny>);
+
 /// One episode of the co-simulator, stepped slot by slot.
 #[pyclass(frozen, module = "isac_uav_usv._native")]
 pub struct NativeEnv {
@@ -33,7 +36,11 @@ impl NativeEnv {
     /// which plans the scenario with the paper's method for the reference policy.
     #[new]
     #[pyo3(signature = (scenario, options = None))]
-    fn new(py: Python<'_>, scenario: &Scenario, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        scenario: &Scenario,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let options: EnvOptions = match options {
             None => EnvOptions::default(),
             Some(d) => toml::Value::Table(dict_to_table(d, "")?)
@@ -77,8 +84,10 @@ impl NativeEnv {
         &self,
         py: Python<'_>,
         action: Vec<f64>,
-    ) -> PyResult<(Py<PyAny>, f64, bool, bool, Py<PyAny>)> {
-        let s = py.detach(|| self.with(|e| e.step(&action))).map_err(bad_input)?;
+    ) -> PyResult<StepResult> {
+        let s = py
+            .detach(|| self.with(|e| e.step(&action)))
+            .map_err(bad_input)?;
         Ok((
             observation(py, s.observation),
             s.reward,

@@ -2,9 +2,9 @@
 
 use crate::convert::{bad_input, matrix, plan_error, to_py};
 use crate::scenario::Scenario;
+use models::CVector;
 use models::channel::{at_altitude, comm_channel};
 use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
-use models::CVector;
 use num_complex::Complex64;
 use numpy::{PyArray1, PyArrayMethods};
 use planner::plan::Mode;
@@ -49,7 +49,10 @@ impl Plan {
     #[getter]
     fn hover_points(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let h = &self.plan().hover_points;
-        let flat = h.iter().flat_map(|r| [r.position.x, r.position.y]).collect();
+        let flat = h
+            .iter()
+            .flat_map(|r| [r.position.x, r.position.y])
+            .collect();
         matrix(py, h.len(), 2, flat)
     }
 
@@ -104,14 +107,24 @@ impl Plan {
     #[getter]
     fn uav(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let s = &self.plan().slots;
-        matrix(py, s.len(), 3, s.iter().flat_map(|x| [x.uav.x, x.uav.y, x.uav.z]).collect())
+        matrix(
+            py,
+            s.len(),
+            3,
+            s.iter().flat_map(|x| [x.uav.x, x.uav.y, x.uav.z]).collect(),
+        )
     }
 
     /// USV position at the end of each slot, `(N, 2)` (m).
     #[getter]
     fn usv(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let s = &self.plan().slots;
-        matrix(py, s.len(), 2, s.iter().flat_map(|x| [x.usv.x, x.usv.y]).collect())
+        matrix(
+            py,
+            s.len(),
+            2,
+            s.iter().flat_map(|x| [x.usv.x, x.usv.y]).collect(),
+        )
     }
 
     /// Each slot's energy (J), `(N, 3)`: UAV propulsion, UAV radio, USV.
@@ -120,7 +133,13 @@ impl Plan {
         let s = &self.plan().slots;
         let flat = s
             .iter()
-            .flat_map(|x| [x.energy_j.uav_propulsion, x.energy_j.uav_radio, x.energy_j.usv])
+            .flat_map(|x| {
+                [
+                    x.energy_j.uav_propulsion,
+                    x.energy_j.uav_radio,
+                    x.energy_j.usv,
+                ]
+            })
             .collect();
         matrix(py, s.len(), 3, flat)
     }

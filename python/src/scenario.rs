@@ -1,9 +1,9 @@
 //! Scenarios: the built-ins, files and dicts in the file's shape, and copies with changed keys.
 
 use crate::convert::{bad_input, dict_to_table, matrix, to_py};
+use ::scenarios::Definition;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use ::scenarios::Definition;
 use std::path::PathBuf;
 
 /// A loaded, validated scenario, with the TOML table it was loaded from (so that a copy with

@@ -42,7 +42,8 @@ fn folder(out: Option<PathBuf>, kind: &str) -> (PathBuf, Option<Scratch>) {
 }
 
 fn read(path: &Path) -> PyResult<String> {
-    std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
+    std::fs::read_to_string(path)
+        .map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
 }
 
 /// Flies a plan through the Rapier world (`sim run` without its files): `plan`'s, or the
@@ -94,8 +95,7 @@ pub fn simulate<'py>(
                     },
                     ..Default::default()
                 };
-                let (records, summary) =
-                    sim::run::simulate(&s, &p.mission.plan, &options, None);
+                let (records, summary) = sim::run::simulate(&s, &p.mission.plan, &options, None);
                 let value = sim::job::summary_value(&p.mission, &p.verify, &summary)
                     .map_err(PyRuntimeError::new_err)?;
                 (records, summary, value)
@@ -128,7 +128,10 @@ pub fn simulate<'py>(
         Ok::<_, PyErr>((sim::run::slots_csv(&records), value))
     })?;
     let _ = &recording;
-    Ok((csv_columns(py, &text)?, crate::convert::json_to_py(py, &summary)?))
+    Ok((
+        csv_columns(py, &text)?,
+        crate::convert::json_to_py(py, &summary)?,
+    ))
 }
 
 /// A Monte Carlo study (`sim monte-carlo`): `runs` runs drawn from `seed` with the scenario's
@@ -182,8 +185,7 @@ pub fn compare(py: Python<'_>, scenario: &Scenario) -> PyResult<Py<PyAny>> {
     let def = scenario.def.clone();
     let rows = py
         .detach(|| {
-            sim::compare::compare(&def)
-                .map(|r| sim::compare::rows(&r, def.scenario.params.slot))
+            sim::compare::compare(&def).map(|r| sim::compare::rows(&r, def.scenario.params.slot))
         })
         .map_err(plan_error)?;
     to_py(py, &rows)

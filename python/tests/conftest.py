@@ -1,4 +1,5 @@
-"""Shared fixtures: the `sim` binary of the same build, to check the package against the CLI."""
+"""Shared fixtures: the `sim` binary of the same build (built with cargo when missing), to check
+the package against the CLI."""
 
 import os
 import subprocess
