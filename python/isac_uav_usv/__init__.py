@@ -208,7 +208,8 @@ def sweep(
     out: Optional[Union[str, os.PathLike]] = None,
     progress: bool = False,
 ) -> dict:
-    """The paper's sweeps (``sim sweep``): ``studies`` by name (``"gamma-c"``, ``"m"``, ...,
+    """The paper's sweeps (``sim sweep``): ``studies`` by name (``"sigma"``, ``"z-gamma-s"``,
+    ``"gamma-c"``, ``"power"``, ``"wave"``, ``"k"``,
     as the CLI names them). Returns each study's rows as a :class:`Table`, by name; ``out``
     keeps the CSV and SVG files."""
     names = [studies] if isinstance(studies, str) else list(studies)
