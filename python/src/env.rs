@@ -80,11 +80,7 @@ impl NativeEnv {
     }
 
     /// Steps one slot: `(observation, reward, terminated, truncated, info)`.
-    fn step(
-        &self,
-        py: Python<'_>,
-        action: Vec<f64>,
-    ) -> PyResult<StepResult> {
+    fn step(&self, py: Python<'_>, action: Vec<f64>) -> PyResult<StepResult> {
         let s = py
             .detach(|| self.with(|e| e.step(&action)))
             .map_err(bad_input)?;
