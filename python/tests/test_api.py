@@ -182,3 +182,31 @@ def test_planning_releases_the_gil():
     during = [x for x in ticks if start < x < end]
     # With the GIL held for the whole plan, the counter could not run until it returned.
     assert len(during) > 10, (len(during), end - start)
+
+
+def test_a_file_a_path_and_a_dict_that_extends_load_alike(tmp_path):
+    text = 'name = "mine"\nextends = "paper-default"\n[params]\ngamma_c = 12.0\n'
+    (tmp_path / "mine.toml").write_text(text)
+    from_file = iu.load_scenario(str(tmp_path / "mine.toml"))
+    from_path = iu.load_scenario(tmp_path / "mine.toml")
+    from_dict = iu.load_scenario({"name": "mine", "extends": "paper-default",
+                                  "params": {"gamma_c": 12.0}})
+    for s in (from_file, from_path, from_dict):
+        assert s.name == "mine" and s.params["gamma_c"] == 12.0
+        np.testing.assert_array_equal(s.targets, iu.load_scenario("paper-default").targets)
+    assert from_dict.with_params(gamma_c=11.0).params["gamma_c"] == 11.0
+    assert from_dict.params["gamma_c"] == 12.0, "a copy leaves the original alone"
+
+
+def test_planner_options_reach_the_plan():
+    s = iu.load_scenario("paper-default")
+    reserved = iu.plan(s, options={"hover_link_reserve_db": 2.0})
+    assert reserved.energy_kj["total"] > iu.plan(s).energy_kj["total"]
+
+
+@pytest.mark.skipif(not iu.RECORDING, reason="this build has no `recording` feature")
+def test_simulate_writes_the_recording(tmp_path):
+    path = tmp_path / "wave3.rrd"
+    iu.simulate("wave3", recording=path)
+    data = path.read_bytes()
+    assert len(data) > 10_000 and data[:4] == b"RRF2"
