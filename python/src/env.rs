@@ -51,10 +51,12 @@ impl NativeEnv {
         options.validate(&s).map_err(bad_input)?;
         let (env, mission, verify) = py
             .detach(|| {
-                let mission = planner::plan(&s)?;
-                let verify = planner::verify(&s, &mission.plan);
-                let env = Env::with_plan(&s, mission.plan.clone(), options);
-                Ok::<_, planner::PlanError>((env, mission, verify))
+                crate::in_own_pool(|| {
+                    let mission = planner::plan(&s)?;
+                    let verify = planner::verify(&s, &mission.plan);
+                    let env = Env::with_plan(&s, mission.plan.clone(), options);
+                    Ok::<_, planner::PlanError>((env, mission, verify))
+                })
             })
             .map_err(plan_error)?;
         let env = env.map_err(bad_input)?;

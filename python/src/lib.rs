@@ -25,6 +25,21 @@ pyo3::create_exception!(
     "The planner could not plan the scenario (the message says which step and why)."
 );
 
+/// Runs `f` on a rayon pool of its own, made for the call. The planner's parallel loops use the
+/// pool they run on; rayon's global pool, once started in a process, is dead in a child forked
+/// from it (Gymnasium's `AsyncVectorEnv` and `multiprocessing` fork on Linux), and a plan in the
+/// child would wait for it forever. A pool per call costs microseconds against a plan's
+/// milliseconds to seconds.
+pub fn in_own_pool<R: Send>(f: impl FnOnce() -> R + Send) -> R {
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(sim::default_jobs())
+        .build()
+    {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
+    }
+}
+
 /// The module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -289,12 +289,14 @@ pub fn plan(py: Python<'_>, scenario: &Scenario, method: &str) -> PyResult<Plan>
     };
     let s = scenario.model();
     py.detach(|| {
-        let mission = planner::plan_method(&s, method).map_err(|e| e.to_string())?;
-        let verify = planner::verify(&s, &mission.plan);
-        Ok::<_, String>(Plan {
-            mission,
-            verify,
-            scenario: s,
+        crate::in_own_pool(|| {
+            let mission = planner::plan_method(&s, method).map_err(|e| e.to_string())?;
+            let verify = planner::verify(&s, &mission.plan);
+            Ok::<_, String>(Plan {
+                mission,
+                verify,
+                scenario: s,
+            })
         })
     })
     .map_err(plan_error)

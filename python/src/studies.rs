@@ -85,47 +85,50 @@ pub fn simulate<'py>(
     }
     let s = def.scenario.clone();
     let (text, summary) = py.detach(|| {
-        let (records, summary, value) = match plan {
-            Some(p) => {
-                let options = sim::run::RunOptions {
-                    replan,
-                    world: sim::world::WorldOptions {
-                        substeps,
+        crate::in_own_pool(|| {
+            let (records, summary, value) = match plan {
+                Some(p) => {
+                    let options = sim::run::RunOptions {
+                        replan,
+                        world: sim::world::WorldOptions {
+                            substeps,
+                            ..Default::default()
+                        },
                         ..Default::default()
-                    },
-                    ..Default::default()
-                };
-                let (records, summary) = sim::run::simulate(&s, &p.mission.plan, &options, None);
-                let value = sim::job::summary_value(&p.mission, &p.verify, &summary)
-                    .map_err(PyRuntimeError::new_err)?;
-                (records, summary, value)
-            }
-            None => {
-                let options = sim::job::JobOptions {
-                    out: None,
-                    replan,
-                    recording: false,
-                    substeps,
-                    progress: false,
-                };
-                let r = sim::job::run_scenario(&def, &options).map_err(plan_error)?;
-                let value = sim::job::summary_value(&r.mission, &r.verify, &r.summary)
-                    .map_err(PyRuntimeError::new_err)?;
-                #[cfg(feature = "recording")]
-                if let Some(path) = &recording {
-                    sim::record::write_recording(path, &s, &r.mission.plan, &r.records)
-                        .map_err(PyOSError::new_err)?;
+                    };
+                    let (records, summary) =
+                        sim::run::simulate(&s, &p.mission.plan, &options, None);
+                    let value = sim::job::summary_value(&p.mission, &p.verify, &summary)
+                        .map_err(PyRuntimeError::new_err)?;
+                    (records, summary, value)
                 }
-                (r.records, r.summary, value)
+                None => {
+                    let options = sim::job::JobOptions {
+                        out: None,
+                        replan,
+                        recording: false,
+                        substeps,
+                        progress: false,
+                    };
+                    let r = sim::job::run_scenario(&def, &options).map_err(plan_error)?;
+                    let value = sim::job::summary_value(&r.mission, &r.verify, &r.summary)
+                        .map_err(PyRuntimeError::new_err)?;
+                    #[cfg(feature = "recording")]
+                    if let Some(path) = &recording {
+                        sim::record::write_recording(path, &s, &r.mission.plan, &r.records)
+                            .map_err(PyOSError::new_err)?;
+                    }
+                    (r.records, r.summary, value)
+                }
+            };
+            #[cfg(feature = "recording")]
+            if let (Some(path), Some(p)) = (&recording, plan) {
+                sim::record::write_recording(path, &s, &p.mission.plan, &records)
+                    .map_err(PyOSError::new_err)?;
             }
-        };
-        #[cfg(feature = "recording")]
-        if let (Some(path), Some(p)) = (&recording, plan) {
-            sim::record::write_recording(path, &s, &p.mission.plan, &records)
-                .map_err(PyOSError::new_err)?;
-        }
-        let _ = summary;
-        Ok::<_, PyErr>((sim::run::slots_csv(&records), value))
+            let _ = summary;
+            Ok::<_, PyErr>((sim::run::slots_csv(&records), value))
+        })
     })?;
     let _ = &recording;
     Ok((
@@ -185,7 +188,10 @@ pub fn compare(py: Python<'_>, scenario: &Scenario) -> PyResult<Py<PyAny>> {
     let def = scenario.def.clone();
     let rows = py
         .detach(|| {
-            sim::compare::compare(&def).map(|r| sim::compare::rows(&r, def.scenario.params.slot))
+            crate::in_own_pool(|| {
+                sim::compare::compare(&def)
+                    .map(|r| sim::compare::rows(&r, def.scenario.params.slot))
+            })
         })
         .map_err(plan_error)?;
     to_py(py, &rows)

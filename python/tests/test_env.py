@@ -95,3 +95,25 @@ def test_bad_options_and_actions_are_value_errors():
         env.step([0, 0, float("nan"), 0, 0])
     with pytest.raises(ValueError, match="exactly 5"):
         env.step([0, 0])
+
+
+def test_vector_environments_in_forked_processes_step():
+    # Gymnasium's AsyncVectorEnv forks on Linux after the parent planned (its spaces' check):
+    # a plan in the child must not wait for the parent's thread pool. In a subprocess with a
+    # time limit, so that a hang fails the test instead of stalling the suite.
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium as gym, numpy as np, isac_uav_usv\n"
+        "envs = gym.make_vec('isac_uav_usv/Inspection-v0', num_envs=2,\n"
+        "                    vectorization_mode='async', max_slots=20)\n"
+        "obs, _ = envs.reset(seed=[1, 2])\n"
+        "for _ in range(25):\n"
+        "    obs, r, term, trunc, info = envs.step(envs.action_space.sample())\n"
+        "print(obs.shape)\n"
+        "envs.close()\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "(2, 141)"
