@@ -32,6 +32,7 @@ pub mod fading;
 pub mod marcum;
 pub mod obstacle;
 pub mod params;
+pub mod planner_options;
 pub mod rng;
 pub mod scenario;
 pub mod signal;
@@ -44,6 +45,9 @@ pub use current::{Current, CurrentField, TrueCurrent, Truth};
 pub use fading::{ChannelState, LinkBelief, LinkModel, RicianFading};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
+pub use planner_options::{
+    MissionOptions, OptionsError, PlannerOptions, ReplannerOptions, SearchOptions,
+};
 pub use scenario::{
     DEFAULT_HOVER_POWER_HEADROOM, MAX_HOVER_LINK_RESERVE_DB, MAX_HOVER_POWER_HEADROOM,
     PlannerChoices, Scenario, ScenarioError,

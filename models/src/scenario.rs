@@ -3,6 +3,7 @@
 use crate::current::{Current, TrueCurrent, Truth};
 use crate::obstacle::Obstacle;
 use crate::params::{ParamError, Params};
+use crate::planner_options::{MissionOptions, PlannerOptions, ReplannerOptions, SearchOptions};
 use crate::thresholds::{comm_distance, sensing_distance_for};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
@@ -37,8 +38,11 @@ pub struct Scenario {
 
 /// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
 /// defaults are the method the benchmarks and the figures of `docs/results.md` measure.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+///
+/// Its tuned numbers ([`PlannerChoices::options`]) are the sub-tables `[planner.search]`,
+/// `[planner.mission]` and `[planner.replanner]` of a scenario file.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(from = "RawPlannerChoices", into = "RawPlannerChoices")]
 pub struct PlannerChoices {
     /// Also refine clusterings of several targets per hover point with the hover lengths that
     /// P6 will need at P3's start (probed with the stages' P6), and plan the baselines so. P3's
@@ -65,6 +69,51 @@ pub struct PlannerChoices {
     /// fading: 0 without fading, else the fade depth of the link's Rician law exceeded with
     /// probability [`crate::fading::LINK_RESERVE_QUANTILE`] (2.6 dB at K = 15 dB).
     pub hover_link_reserve_db: Option<f64>,
+    /// The tuned numbers of the search, the mission's ranking and the replanner (the
+    /// `[planner.search]`, `[planner.mission]` and `[planner.replanner]` tables); `plan()` of
+    /// the scenario plans with them, and the simulator's replanner runs with them.
+    pub options: PlannerOptions,
+}
+
+/// [`PlannerChoices`] as the `[planner]` table writes it: the options' groups are its
+/// sub-tables.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawPlannerChoices {
+    probed_hover_lengths: bool,
+    hover_power_headroom: Option<f64>,
+    hover_link_reserve_db: Option<f64>,
+    search: SearchOptions,
+    mission: MissionOptions,
+    replanner: ReplannerOptions,
+}
+
+impl From<RawPlannerChoices> for PlannerChoices {
+    fn from(r: RawPlannerChoices) -> Self {
+        PlannerChoices {
+            probed_hover_lengths: r.probed_hover_lengths,
+            hover_power_headroom: r.hover_power_headroom,
+            hover_link_reserve_db: r.hover_link_reserve_db,
+            options: PlannerOptions {
+                search: r.search,
+                mission: r.mission,
+                replanner: r.replanner,
+            },
+        }
+    }
+}
+
+impl From<PlannerChoices> for RawPlannerChoices {
+    fn from(c: PlannerChoices) -> Self {
+        RawPlannerChoices {
+            probed_hover_lengths: c.probed_hover_lengths,
+            hover_power_headroom: c.hover_power_headroom,
+            hover_link_reserve_db: c.hover_link_reserve_db,
+            search: c.options.search,
+            mission: c.options.mission,
+            replanner: c.options.replanner,
+        }
+    }
 }
 
 /// Default of [`PlannerChoices::hover_power_headroom`] without a link reserve: room for the
@@ -98,7 +147,9 @@ impl PlannerChoices {
                  [0, {MAX_HOVER_LINK_RESERVE_DB}]"
             )));
         }
-        Ok(())
+        self.options
+            .validate()
+            .map_err(|e| ScenarioError::Planner(e.to_string()))
     }
 }
 

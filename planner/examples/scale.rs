@@ -67,7 +67,7 @@ fn run(label: String, s: &models::Scenario) -> Row {
     }
     let t = Instant::now();
     let planned = if std::env::var_os("PHASES").is_some() {
-        planner::plan_with_progress(s, &Phases(Instant::now()))
+        planner::plan_with_progress(s, &s.planner.options, &Phases(Instant::now()))
     } else {
         planner::plan(s)
     };

@@ -26,7 +26,13 @@ pub fn plan_method_with_progress(
         progress.phase("hover points, order and P3", 0);
     }
     let hover = match method {
-        Method::Proposed => return crate::mission::plan_with_progress(scenario, progress),
+        Method::Proposed => {
+            return crate::mission::plan_with_progress(
+                scenario,
+                &scenario.planner.options,
+                progress,
+            );
+        }
         Method::SequentialAccess => sequential_access::hover_plan(scenario, &scenario.current)?,
         Method::LeaderFollower => leader_follower::hover_plan(scenario, &scenario.current)?,
     };
@@ -38,6 +44,7 @@ pub fn plan_method_with_progress(
         hover,
         None,
         None,
+        &scenario.planner.options.mission,
         progress,
     )?;
     mission.plan.solve_ms.total = t0.elapsed().as_secs_f64() * 1e3;

@@ -4,7 +4,8 @@
 //! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
 //!
 //! The entry points: [`plan()`] (the paper's method: hover points, their order, then every stage;
-//! [`plan_with_progress`] reports its phases), [`plan_method`] (the paper's two baselines as
+//! [`plan_with`] with other [`PlannerOptions`] than the scenario's, [`plan_with_progress`]
+//! reporting its phases), [`plan_method`] (the paper's two baselines as
 //! well), [`plan_hover`] (Section III alone) and [`verify()`] (every constraint of (P1) evaluated
 //! again with the model's functions alone); [`mpc::Mpc`] is the in-loop replanner the simulator
 //! drives slot by slot.
@@ -44,6 +45,7 @@ pub mod verify;
 
 pub use baseline::{plan_method, plan_method_with_progress};
 pub use hover::{HoverPlan, plan_hover};
-pub use mission::{Mission, PlanError, plan, plan_with_progress};
+pub use mission::{Mission, PlanError, plan, plan_with, plan_with_progress};
+pub use models::{MissionOptions, OptionsError, PlannerOptions, ReplannerOptions, SearchOptions};
 pub use plan::{Method, Plan};
 pub use verify::{VerifyReport, verify};

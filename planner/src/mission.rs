@@ -1,5 +1,23 @@
 //! The full plan: hover-point selection (Section III), then every stage (Section IV): P4 for each
 //! flying stage, P5 (P6 beams + P7 USV) for each hover, assembled slot by slot.
+//!
+//! # The options and their defaults
+//!
+//! The mission's tuned numbers are the fields of [`MissionOptions`] (a scenario's
+//! `[planner.mission]` table; `docs/planner.md` says what each trades). Why the defaults are
+//! what they are:
+//!
+//! * `skip_above` (default 0.03): once a candidate has planned completely, another is skipped
+//!   (its stages not planned) when its probed figure (P3's estimate plus the hover slots the P6
+//!   probe adds, or P3's estimate alone before the probe) is more than this fraction above both
+//!   that plan's energy and that plan's own figure. The figure is an estimate, not a bound: the
+//!   stages end below it, by 1-3% for one hover per target on the 48 `gamma-c` points of
+//!   `tests/tests/consistent_sweeps.rs` and by up to 4.7% for clusters (P7 moves their USV), so
+//!   a candidate a little above may still plan cheaper; figures are compared with figures too,
+//!   so that a candidate planned first whose stages gain less than another's does not hide it.
+//!   Its stages run under the cap, which abandons them by a lower bound (`StageBounds`).
+//! * `max_extra_hover_slots` (default 128): the most slots a hover may be lengthened by (last
+//!   resort recovery). Lengthening tries 1, 2, 4, ... extra slots, so at most eight attempts.
 
 use crate::conic::SolveError;
 use crate::hover::HoverPlan;
@@ -22,30 +40,18 @@ use models::thresholds::comm_power_for_distance;
 use models::uav_power::uav_propulsion_power;
 use models::usv_energy::least_usv_energy;
 use models::usv_energy::usv_slot_energy;
-use models::{CurrentField, Scenario};
+use models::{CurrentField, MissionOptions, PlannerOptions, Scenario};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// Once a candidate has planned completely, another is skipped (its stages not planned) when
-/// its probed figure (P3's estimate plus the hover slots the P6 probe adds, or P3's estimate
-/// alone before the probe) is more than this fraction above both that plan's energy and that
-/// plan's own figure. The figure is an estimate, not a bound: the stages end below it, by 1-3%
-/// for one hover per target on the 48 `gamma-c` points of `tests/tests/consistent_sweeps.rs`
-/// and by up to 4.7% for clusters (P7 moves their USV), so a candidate a little above may
-/// still plan cheaper; figures are compared with figures too, so that a candidate planned
-/// first whose stages gain less than another's does not hide it. Its stages run under the
-/// cap, which abandons them by a lower bound (`StageBounds`).
-pub const SKIP_ABOVE: f64 = 0.03;
-
-/// The most slots a hover may be lengthened by (last-resort recovery). Lengthening tries
-/// 1, 2, 4, ... extra slots, so at most eight attempts.
-pub const MAX_EXTRA_HOVER_SLOTS: usize = 128;
-
 /// A planning failure, naming the stage, the subproblem and the solver status.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
+    /// An option of [`PlannerOptions`] is out of its range.
+    #[error(transparent)]
+    Options(#[from] models::OptionsError),
     /// Hover-point selection failed.
     #[error(transparent)]
     Hover(#[from] RefineError),
@@ -210,22 +216,53 @@ type Attempt = (Option<f64>, Result<Mission, PlanError>);
 
 /// Plans a scenario with the paper's method: the stages of every candidate hover plan
 /// ([`crate::hover::search`]) are optimized (in parallel) and the complete plan of least energy
-/// is kept; the others are reported in [`Mission::candidates`].
+/// is kept; the others are reported in [`Mission::candidates`]. The search, the ranking and the
+/// stages' last resort are tuned by the scenario's options ([`models::PlannerChoices::options`],
+/// its `[planner.search]` and `[planner.mission]` tables): [`plan_with`] with them.
 pub fn plan(scenario: &Scenario) -> Result<Mission, PlanError> {
-    plan_with_progress(scenario, &Silent)
+    plan_with(scenario, &scenario.planner.options)
 }
 
-/// [`plan`], telling `progress` each phase as it starts and each step as it ends.
+/// [`plan`] with `options` instead of the scenario's own: an option out of its range is
+/// [`PlanError::Options`], naming its key.
+///
+/// # Example
+///
+/// A tighter screen margin refines fewer clusterings; a value out of range names its key:
+///
+/// ```
+/// let def = scenarios::builtin("wave3")?;
+/// let mut options = planner::PlannerOptions::default();
+/// options.search.screen_margin = 0.01;
+/// let mission = planner::plan_with(&def.scenario, &options)?;
+/// assert!(planner::verify(&def.scenario, &mission.plan).ok());
+///
+/// options.search.screen_margin = 2.0;
+/// let err = planner::plan_with(&def.scenario, &options).unwrap_err();
+/// assert_eq!(
+///     err.to_string(),
+///     "planner.search.screen_margin = 2: must be in [0, 1]"
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn plan_with(scenario: &Scenario, options: &PlannerOptions) -> Result<Mission, PlanError> {
+    plan_with_progress(scenario, options, &Silent)
+}
+
+/// [`plan_with`], telling `progress` each phase as it starts and each step as it ends.
 pub fn plan_with_progress(
     scenario: &Scenario,
+    options: &PlannerOptions,
     progress: &dyn Progress,
 ) -> Result<Mission, PlanError> {
+    options.validate()?;
     let t0 = Instant::now();
     let p = &scenario.params;
     let list = crate::hover::search::candidates(
         scenario,
         &scenario.current,
         &HoverOptions::default(),
+        &options.search,
         progress,
     )?;
     // P3 ignores the sensing beams' interference with the link (docs/model.md §21), so hovers
@@ -315,13 +352,15 @@ pub fn plan_with_progress(
     });
     // In that order until one plans completely; the rest then in parallel, each under the cap
     // of that plan's energy (deterministic: the cap is fixed). A candidate whose probed estimate
-    // is more than SKIP_ABOVE above the cap and above that plan's figure is skipped. That is a
+    // is more than `skip_above` above the cap and above that plan's figure is skipped. That is a
     // heuristic, not a bound (P4 and P5 end below the estimate), so the skip is reported as an
     // abandonment with its figure.
     let attempt = |i: usize, cap: Option<f64>, cap_figure: f64| -> Attempt {
-        // Under a cap: skipped when the figure is SKIP_ABOVE above it (and above the capping
+        // Under a cap: skipped when the figure is `skip_above` above it (and above the capping
         // plan's figure), or at or above both with a hopeless hover.
-        let skip_j = cap.map_or(f64::INFINITY, |c| c.max(cap_figure) * (1.0 + SKIP_ABOVE));
+        let skip_j = cap.map_or(f64::INFINITY, |c| {
+            c.max(cap_figure) * (1.0 + options.mission.skip_above)
+        });
         let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
             Some(cap_j) if figure_j >= skip_j => Some(PlanError::Abandoned {
                 stage: 0,
@@ -355,7 +394,16 @@ pub fn plan_with_progress(
             // As a hopeless candidate is planned only below the complete plan's energy or its
             // figure (`Unpromising`), so with the slots its hovers then need.
             let below = cap_j.max(cap_figure);
-            match affordable_lengths(scenario, &list[i].hover, &unmet, figure_j, below, cap_j) {
+            let most = options.mission.max_extra_hover_slots;
+            match affordable_lengths(
+                scenario,
+                &list[i].hover,
+                &unmet,
+                figure_j,
+                below,
+                cap_j,
+                most,
+            ) {
                 Ok(found) => {
                     for (e, extra) in unmet.iter().zip(found) {
                         x[*e] = extra;
@@ -366,7 +414,7 @@ pub fn plan_with_progress(
         }
         // Always under the cap, however far below it the figure is: a figure can be far too
         // low (a hover P6 alone meets at no length counts no slots), and without the cap such
-        // a hover is lengthened up to MAX_EXTRA_HOVER_SLOTS. A candidate that ends below the
+        // a hover is lengthened up to `max_extra_hover_slots`. A candidate that ends below the
         // cap plans the same either way.
         let r = plan_stages_capped(
             scenario,
@@ -375,6 +423,7 @@ pub fn plan_with_progress(
             list[i].hover.clone(),
             cap,
             Some(&x),
+            &options.mission,
             progress,
         );
         (Some(figure_j), r)
@@ -509,6 +558,7 @@ fn affordable_lengths(
     figure_j: f64,
     skip_j: f64,
     cap_j: f64,
+    max_extra: usize,
 ) -> Result<Vec<usize>, PlanError> {
     let p = &scenario.params;
     let per_slot = p.slot * p.hover_power();
@@ -518,7 +568,7 @@ fn affordable_lengths(
     let mut rungs = vec![0];
     while let Some(&last) = rungs.last() {
         let next = (last * 2).max(1);
-        if next > MAX_EXTRA_HOVER_SLOTS || !affordable(next) {
+        if next > max_extra || !affordable(next) {
             break;
         }
         rungs.push(next);
@@ -717,14 +767,24 @@ fn flying_slots(
 
 /// Optimizes every stage of a hover plan (P4 for flying, P5 for hovering) and assembles the
 /// plan. The hover plan's points, order and timing stay fixed, except that a hover may be
-/// lengthened as a last resort (reported in the stage report).
+/// lengthened as a last resort (reported in the stage report), by at most the scenario's
+/// `[planner.mission] max_extra_hover_slots`.
 pub fn plan_stages(
     scenario: &Scenario,
     current: &dyn CurrentField,
     method: Method,
     hover: HoverPlan,
 ) -> Result<Mission, PlanError> {
-    plan_stages_capped(scenario, current, method, hover, None, None, &Silent)
+    plan_stages_capped(
+        scenario,
+        current,
+        method,
+        hover,
+        None,
+        None,
+        &scenario.planner.options.mission,
+        &Silent,
+    )
 }
 
 /// The probed extra slots of a plan about to be planned, with each hover of two or more
@@ -777,7 +837,8 @@ enum Solved {
 /// [`plan_stages`], abandoned ([`PlanError::Abandoned`]) as soon as the energy of the slots
 /// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
 /// power) exceeds `cap_j` (J). `probed` are the slots each hover starts with, when known:
-/// [`probe_extra_slots`] of `hover`, one shorter where P5 meets the budget there.
+/// [`probe_extra_slots`] of `hover`, one shorter where P5 meets the budget there. A hover is
+/// lengthened by at most `options.max_extra_hover_slots`.
 ///
 /// Given the hover plan every stage's end points are fixed, so without a cap the stages are
 /// solved in parallel, each hover at its probed length; a stage whose start slot then moves
@@ -793,8 +854,10 @@ pub fn plan_stages_capped(
     mut hover: HoverPlan,
     cap_j: Option<f64>,
     probed: Option<&[usize]>,
+    options: &MissionOptions,
     progress: &dyn Progress,
 ) -> Result<Mission, PlanError> {
+    let max_extra = options.max_extra_hover_slots;
     let p = &scenario.params;
     let probed: Vec<usize> = match probed {
         Some(x) => x.to_vec(),
@@ -887,14 +950,14 @@ pub fn plan_stages_capped(
                         t.elapsed().as_secs_f64() * 1e3,
                     ));
                 }
-                Ok(sol) if extra >= MAX_EXTRA_HOVER_SLOTS => {
+                Ok(sol) if extra >= max_extra => {
                     return Err(PlanError::HoverInfeasible {
                         stage: e,
                         excess: sol.excess,
                         extra,
                     });
                 }
-                Ok(_) | Err(HoverError::Schedule(_)) if extra < MAX_EXTRA_HOVER_SLOTS => {
+                Ok(_) | Err(HoverError::Schedule(_)) if extra < max_extra => {
                     extra = (extra * 2).max(1)
                 }
                 Err(source) => return Err(PlanError::Hovering { stage: e, source }),
@@ -1275,9 +1338,14 @@ mod tests {
         // that P6 alone meets at no probed length; P5 meets some at the planned length and
         // some only a few slots longer.
         let s = horizontal(2, 1, 1.0);
-        let list =
-            crate::hover::search::candidates(&s, &s.current, &HoverOptions::default(), &Silent)
-                .unwrap();
+        let list = crate::hover::search::candidates(
+            &s,
+            &s.current,
+            &HoverOptions::default(),
+            &s.planner.options.search,
+            &Silent,
+        )
+        .unwrap();
         let params = hover_params(&s);
         let per_slot = s.params.slot * s.params.hover_power();
         // P5 at each rung of the ladder, as the stages would try them.
@@ -1395,6 +1463,7 @@ mod tests {
                 hover.clone(),
                 cap,
                 None,
+                &s.planner.options.mission,
                 &Silent,
             )
             .unwrap()

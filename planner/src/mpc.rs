@@ -1,9 +1,9 @@
 //! The in-loop replanner: at every slot the simulator measures both vehicles and asks for the
 //! next slot's set-points and beams. The rest of the current stage is re-solved from the
 //! measured state to the stage's fixed end, warm-started from the previous solution: P4 while
-//! flying (over at most [`MPC_HORIZON`] slots, to the offline plan's positions there); P7 (one
-//! trust-region step over the rest of the hover, priced by P6's duals) and P6
-//! (the current slot) while hovering. Hover points, order and stage timing stay as planned,
+//! flying (over at most the options' `horizon` slots, to the offline plan's positions there);
+//! P7 (one trust-region step over the rest of the hover, priced by P6's duals) and P6 (the
+//! current slot) while hovering. Hover points, order and stage timing stay as planned,
 //! except that a hover may be lengthened by whole slots (rule step 3 below).
 //!
 //! Sensing adapts to what was achieved: a target's per-slot SINR targets are its planned shares
@@ -23,7 +23,7 @@
 //!
 //! **Hover slots under fading** first *sense ahead* when the channel is good (step 0, only when
 //! the scenario's `[truth]` has fading): a target with later slots in the hover takes up to its
-//! whole remaining requirement now ([`SENSE_AHEAD`]: all of it, then 3/4, 1/2, 1/4 of the way),
+//! whole remaining requirement now (`sense_ahead`: all of it, then 3/4, 1/2, 1/4 of the way),
 //! within `p_max` with the link at ε and the position margin; its later slots then have that
 //! much less to do, which leaves their power to the link if it fades. (On `paper-default` the
 //! whole remaining requirement seldom fits one slot; half of it usually does.)
@@ -42,14 +42,14 @@
 //!    rescaling of the next slots makes them up, so nothing is lost yet;
 //! 3. in a hover's last slot, or, under fading the loop learns, in any slot of the hover
 //!    that holds a target's last planned share, the hover is lengthened by a slot (at most
-//!    [`MAX_HOVER_EXTENSION`] per hover, [`MAX_HOVER_EXTENSION_BLIND`] under channel state
+//!    `max_hover_extension` per hover, `max_hover_extension_blind` under channel state
 //!    `none`): every share, the
 //!    last ones too, is scaled down as little as fits beside the link at ε (if not even the
 //!    link alone fits at ε and the loop learns the channel, beside the link at the least of
-//!    [`RELAXED_OUTAGES`] at which it fits alone), and the simulator flies the same plan slot
+//!    `relaxed_outages` at which it fits alone), and the simulator flies the same plan slot
 //!    again ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
 //!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing;
-//! 4. the link's design outage probability is relaxed ([`RELAXED_OUTAGES`]: 1e-3, 1e-2, 0.1,
+//! 4. the link's design outage probability is relaxed (`relaxed_outages`: 1e-3, 1e-2, 0.1,
 //!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
 //!    target short for good, an inspection to repeat, while an outage loses one slot's data;
 //!    if even 0.99 does not fit, the link takes the power those shares leave (its outage
@@ -74,7 +74,7 @@
 //! `paper-default` 20 m from a 59 m stand-off buy about 1.4 dB, and the UAV flies cheaper than
 //! it hovers; a hovering UAV heads back to its hover point in the next slot. The new design is
 //! taken when it lowers the outage probability and keeps the slot's sensing but for
-//! [`CLOSE_IN_SENSING_COST`] of it, or keeps the outage probability and senses more. All of a
+//! `close_in_sensing_cost` of it, or keeps the outage probability and senses more. All of a
 //! lost slot's sensing may go (it was sensing ahead of its later slots) while the hover has
 //! been lengthened by less than half of what it may be; in a hover's last chance (its
 //! last slot, lengthened all it may be) closing in keeps all of its sensing. Measured
@@ -98,6 +98,36 @@
 //! plans 39.15, 38.95, 41.04 and 56.80 kJ and buys less in the loop; the Rician law's
 //! 10⁻⁴-quantile (5.5 dB) does not plan at all. What each buys in the closed loop is in the
 //! [docs/results.md](../../docs/results.md), Monte Carlo by channel state.
+//!
+//! # The options and their defaults
+//!
+//! The replanner's tuned numbers are the fields of [`ReplannerOptions`] (a scenario's
+//! `[planner.replanner]` table; `docs/planner.md` says what each trades); [`MpcOptions`] holds
+//! the simulator's switches. Why the defaults are what they are:
+//!
+//! * `iterations` (4): SCA iterations of an in-loop P4 re-solve, a few milliseconds a slot.
+//! * `horizon` (10 slots): long enough to recover a tracking error of a few metres within the
+//!   UAV's and USV's speed limits, short enough that a replan costs a few milliseconds however
+//!   long the leg.
+//! * `relaxed_outages` (1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99): up to designing for the
+//!   99th percentile's complement, an outage nine times in ten.
+//! * `max_hover_extension` (14): each slot one hover slot of energy more than planned (about
+//!   0.19 kJ on `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default`
+//!   (seed 1): at most 3 and 6 slots (without closing in) left 33 and 23 runs with an outage or
+//!   a target short, for a mean energy overrun of +2.65% and +2.76%; with closing in (before
+//!   its sensing allowance) at most 8, 10 and 14 left 12, 11 and 10, for +2.83%, +2.87% and
+//!   +2.88%: a long fade outlasts a few slots, and few hovers need many.
+//! * `max_hover_extension_blind` (3): under channel state `none` the next slot's channel looks
+//!   the same as this one's, so a slot more buys sensing time but no better link: measured on
+//!   the 200 Monte Carlo runs of `paper-default` (seed 1), at most 14 slots there lengthened
+//!   the hovers by 134.6 slots per run, for +67.5% energy overrun.
+//! * `close_in_sensing_cost` (0.1): measured on the 200 Monte Carlo runs of `paper-default`
+//!   (seed 1), 0 left 10 runs with an outage, 0.1 and 0.3 left 8, none with a target short.
+//! * `sense_ahead` (1, 3/4, 1/2, 1/4), `position_margins_db` (1, 0.5, 0.2, 0.05 dB, each at
+//!   most the link margin), `least_margin_db` (0.05 dB), `close_in_power_fraction` (half of
+//!   `p_max`) and `last_resort_scales` (0.8, 0.5) are the rule's steps as described above;
+//!   `link_margin_db` (0.5 dB), `sensing_margin` (1.03), `usv_tolerance` (1.5 m), `hover_trust`
+//!   (0.5 m) and `arrival_speed` (4 m/s) the margins the loop was built with.
 
 use crate::plan::{Mode, Plan};
 use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
@@ -110,27 +140,26 @@ use models::channel::{at_altitude, on_water};
 use models::fading::{LinkBelief, noise_scaled_params};
 use models::signal::{distance, mrt_beam, sensing_sinr_mrc};
 use models::thresholds::comm_power_for_distance;
-use models::{CVector, Scenario};
+use models::{CVector, ReplannerOptions, Scenario};
 use nalgebra::Vector2;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// SCA iterations of an in-loop P4 re-solve.
-pub const MPC_ITERATIONS: usize = 4;
-
-/// The design outage probabilities the link is relaxed to, in order, when `p_max` cannot cover
-/// it at ε together with the last-slot sensing shares (step 3 of the module documentation's
-/// rule): up to designing for the 99th percentile's complement, an outage nine times in ten.
-pub const RELAXED_OUTAGES: [f64; 8] = [1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99];
-
-/// The bounds of [`RELAXED_OUTAGES`] above `eps` with the design gains `link` gives them, each
+/// The bounds of `relaxed` (the options' `relaxed_outages`) above `eps` with the design gains
+/// `link` gives them, each
 /// gain above the last kept (from `x`, `eps`'s own): a bound whose quantile is no higher designs
 /// the same slot again (the law's quantiles saturate when it has no spread). Rule steps 3 and 4
 /// of the module documentation try them in this order; computed as they are tried.
-fn relaxed_bounds(link: &LinkBelief, eps: f64, x: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+fn relaxed_bounds<'a>(
+    link: &'a LinkBelief,
+    relaxed: &'a [f64],
+    eps: f64,
+    x: f64,
+) -> impl Iterator<Item = (f64, f64)> + 'a {
     let mut last = x;
-    RELAXED_OUTAGES
-        .into_iter()
+    relaxed
+        .iter()
+        .copied()
         .filter(move |&e| e > eps)
         .filter_map(move |e| {
             let xe = link.gain_quantile(e);
@@ -141,50 +170,10 @@ fn relaxed_bounds(link: &LinkBelief, eps: f64, x: f64) -> impl Iterator<Item = (
         })
 }
 
-/// The most slots the replanner lengthens one hover by (rule step 3 of the module
-/// documentation) when it learns the channel (`delayed`, `estimated`), each one hover slot of
-/// energy more than planned (about 0.19 kJ on `paper-default`). Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): at most
-/// 3 and 6 slots (without closing in) left 33 and 23 runs with an outage or a target short,
-/// for a mean energy overrun of +2.65% and +2.76%; with closing in (before its sensing
-/// allowance) at most 8, 10 and 14 left 12, 11 and 10, for +2.83%, +2.87% and +2.88%: a long
-/// fade outlasts a few slots, and few hovers need many.
-pub const MAX_HOVER_EXTENSION: usize = 14;
-
-/// The most slots the replanner lengthens one hover by under channel state `none`, where the
-/// next slot's channel looks the same as this one's, so a slot more buys sensing time but no
-/// better link: measured on the 200 Monte Carlo runs of `paper-default` (seed 1), at most 14
-/// slots there lengthened the hovers by 134.6 slots per run, for +67.5% energy overrun.
-pub const MAX_HOVER_EXTENSION_BLIND: usize = 3;
-
-/// The most of a slot's scheduled sensing (as a fraction, [`LinkDesign::sensing_kept`]) that
-/// closing in on the USV may give up for a lower outage probability (the module
-/// documentation's *Closing in*).
-/// Measured on the 200 Monte Carlo runs of `paper-default` (seed 1): 0 left 10 runs with an
-/// outage, 0.1 and 0.3 left 8, none with a target short.
-pub const CLOSE_IN_SENSING_COST: f64 = 0.1;
-
-/// Default look-ahead (slots) of an in-loop P4 re-solve: long enough to recover a tracking
-/// error of a few metres within the UAV's and USV's speed limits, short enough that a replan
-/// costs a few milliseconds however long the leg.
-pub const MPC_HORIZON: usize = 10;
-
-/// Options of the replanner.
+/// The simulator's switches of the replanner (its tuned numbers are the scenario's
+/// [`ReplannerOptions`], `[planner.replanner]`).
 #[derive(Debug, Clone, Copy)]
 pub struct MpcOptions {
-    /// Extra SINR margin (dB) the beams are designed with.
-    pub link_margin_db: f64,
-    /// Extra factor on each slot's sensing share.
-    pub sensing_margin: f64,
-    /// Radial tracking error (m) of the USV the hovering beams tolerate.
-    pub usv_tolerance: f64,
-    /// How far (m) a hovering re-solve may move the USV's remaining path from the offline one.
-    pub hover_trust: f64,
-    /// Speed cap (m/s) of the last slot of a flying stage, so that the UAV can stop at the
-    /// hover point (the plan's model has no acceleration limit; the physics does).
-    pub arrival_speed: f64,
-    /// Slots a flying re-solve looks ahead: beyond them the offline plan's positions stand, so
-    /// the re-solve ends at the plan's positions `horizon` slots on (or at the stage's end).
-    pub horizon: usize,
     /// How much (m) the re-solves grow each obstacle's safety radius beyond the plan's, so that
     /// the USV's tracking error does not carry it into the circle (0 by default; the simulator
     /// sets it from its position measurements' noise, `sim::run::OBSTACLE_NOISE_SIGMAS`).
@@ -197,12 +186,6 @@ pub struct MpcOptions {
 impl Default for MpcOptions {
     fn default() -> Self {
         Self {
-            link_margin_db: 0.5,
-            sensing_margin: 1.03,
-            usv_tolerance: 1.5,
-            hover_trust: 0.5,
-            arrival_speed: 4.0,
-            horizon: MPC_HORIZON,
             obstacle_margin: 0.0,
             close_in: true,
         }
@@ -300,11 +283,6 @@ impl LinkDesign {
     }
 }
 
-/// How far a hover slot under fading senses ahead (step 0 of the module documentation's
-/// rule): the fractions of the way from a target's share to its whole remaining requirement
-/// tried, in order, before the share itself.
-pub const SENSE_AHEAD: [f64; 4] = [1.0, 0.75, 0.5, 0.25];
-
 /// A hover slot's sensing: its scheduled targets, whether this is a target's last planned slot
 /// of the hover, and each target's whole remaining requirement (linear SNR, with the margin).
 struct Shares {
@@ -326,6 +304,8 @@ pub struct Mpc<'a> {
     scenario: &'a Scenario,
     plan: &'a Plan,
     options: MpcOptions,
+    /// The scenario's tuned numbers of the replanner.
+    tuning: ReplannerOptions,
     spans: Vec<Span>,
     /// Planned per-slot sensing SINR of each target (from the offline beams).
     planned_share: Vec<BTreeMap<usize, f64>>,
@@ -345,7 +325,8 @@ pub struct Mpc<'a> {
 }
 
 impl<'a> Mpc<'a> {
-    /// A replanner for `plan` (of `scenario`).
+    /// A replanner for `plan` (of `scenario`), tuned by the scenario's
+    /// `[planner.replanner]` ([`models::PlannerChoices::options`]).
     pub fn new(scenario: &'a Scenario, plan: &'a Plan, options: MpcOptions) -> Self {
         let mut spans: Vec<Span> = Vec::new();
         for s in &plan.slots {
@@ -383,6 +364,7 @@ impl<'a> Mpc<'a> {
             planned_share,
             plan,
             options,
+            tuning: scenario.planner.options.replanner.clone(),
             spans,
             previous: None,
             prices: BTreeMap::new(),
@@ -447,13 +429,13 @@ impl<'a> Mpc<'a> {
                 && self.lengthened_by(n) < self.max_extension())
     }
 
-    /// The most slots a hover may be lengthened by: [`MAX_HOVER_EXTENSION`] when the loop
-    /// learns the channel, [`MAX_HOVER_EXTENSION_BLIND`] under channel state `none`.
+    /// The most slots a hover may be lengthened by: the options' `max_hover_extension` when
+    /// the loop learns the channel, `max_hover_extension_blind` under channel state `none`.
     fn max_extension(&self) -> usize {
         if self.learns_channel() {
-            MAX_HOVER_EXTENSION
+            self.tuning.max_hover_extension
         } else {
-            MAX_HOVER_EXTENSION_BLIND
+            self.tuning.max_hover_extension_blind
         }
     }
 
@@ -515,9 +497,10 @@ impl<'a> Mpc<'a> {
     }
 
     /// The least position margin (dB) the rule shrinks the link's margin to (step 1 of the
-    /// module documentation's rule): 0.05 dB, or the options' margin if that is smaller.
+    /// module documentation's rule): the options' `least_margin_db` (0.05 dB), or their link
+    /// margin if that is smaller.
     fn least_margin_db(&self) -> f64 {
-        0.05f64.min(self.options.link_margin_db)
+        self.tuning.least_margin_db.min(self.tuning.link_margin_db)
     }
 
     /// Parameters with a link margin (dB) on Γ_c and the link's noise divided by the design
@@ -538,7 +521,7 @@ impl<'a> Mpc<'a> {
         let p = &self.scenario.params;
         let a = steering(p.array, p.antennas, q3, &on_water(b1));
         let base = comm_power_for_distance(p, distance(q3, b1));
-        let margin = 10f64.powf(self.options.link_margin_db / 10.0);
+        let margin = 10f64.powf(self.tuning.link_margin_db / 10.0);
         let x = link.gain_quantile(self.outage());
         let eps = self.outage();
         let (power, design) = if base * margin / x <= p.p_max {
@@ -619,7 +602,11 @@ impl<'a> Mpc<'a> {
         let offset = c.usv_target - c.uav_target;
         let r = offset.norm();
         let pm = self.designed(self.least_margin_db(), link.gain_quantile(eps));
-        let d_need = models::thresholds::comm_distance(&pm, pm.gamma_c, 0.5 * p.p_max);
+        let d_need = models::thresholds::comm_distance(
+            &pm,
+            pm.gamma_c,
+            self.tuning.close_in_power_fraction * p.p_max,
+        );
         let r_need = models::thresholds::horizontal_reach(p, d_need).unwrap_or(0.0);
         let reach = p.v_uav_max * p.slot;
         let mut delta = (r - r_need).min(reach);
@@ -668,7 +655,7 @@ impl<'a> Mpc<'a> {
         let deferrable = n < span.last || self.may_extend(n);
         let sacrifice = deferrable && self.lengthened_by(n) < self.max_extension() / 2;
         let slack = if deferrable {
-            CLOSE_IN_SENSING_COST
+            self.tuning.close_in_sensing_cost
         } else {
             0.0
         };
@@ -702,7 +689,7 @@ impl<'a> Mpc<'a> {
         let dt = p.slot;
         // The re-solve covers slots n..=last: to the stage's end, or `horizon` slots on to the
         // offline plan's positions there.
-        let last = span.last.min(n - 1 + self.options.horizon.max(1));
+        let last = span.last.min(n - 1 + self.tuning.horizon.max(1));
         let arriving = last == span.last;
         let remaining = last - n + 1;
         let (q_end, b_end) = self.pos(last);
@@ -750,8 +737,8 @@ impl<'a> Mpc<'a> {
                 usv_to: b_end,
                 slots: remaining,
                 start_time: (n - 1 + self.inserted) as f64 * dt,
-                max_iterations: MPC_ITERATIONS,
-                terminal_speed: arriving.then_some(self.options.arrival_speed),
+                max_iterations: self.tuning.iterations,
+                terminal_speed: arriving.then_some(self.tuning.arrival_speed),
                 fixed_uav: false,
             };
             // The arrival cap may not fit a vehicle that is behind; then solve without it.
@@ -798,8 +785,7 @@ impl<'a> Mpc<'a> {
                 last_slot.insert(k, j);
             }
         }
-        let need =
-            |k: usize| (p.gamma_s_total() - sensed[k]).max(0.0) * self.options.sensing_margin;
+        let need = |k: usize| (p.gamma_s_total() - sensed[k]).max(0.0) * self.tuning.sensing_margin;
         let mut out = Vec::new();
         let mut last = Vec::new();
         let mut rest = Vec::new();
@@ -872,17 +858,17 @@ impl<'a> Mpc<'a> {
         let radial = (b1 - q)
             .try_normalize(1e-9)
             .unwrap_or(Vector2::new(1.0, 0.0));
-        let tol = self.options.usv_tolerance;
+        let tol = self.tuning.usv_tolerance;
         let also = [b1 + radial * tol, b1 - radial * tol];
         let eps = self.outage();
         let x = link.gain_quantile(eps);
         let full = LinkDesign::bounded(link, x, eps);
-        let m0 = self.options.link_margin_db;
+        let m0 = self.tuning.link_margin_db;
         let requested: f64 = sched.iter().map(|t| t.sinr).sum();
         let pm = self.designed(m0, x);
         // Step 0: under fading, sense ahead (the module documentation's rule).
         if self.scenario.truth.fading && last.iter().any(|&l| !l) {
-            for f in SENSE_AHEAD {
+            for &f in &self.tuning.sense_ahead {
                 let ahead: Vec<ScheduledTarget> = sched
                     .iter()
                     .zip(last)
@@ -905,7 +891,7 @@ impl<'a> Mpc<'a> {
         if let Ok(b) = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard) {
             return Ok((b, full));
         }
-        for margin in [1.0f64, 0.5, 0.2, 0.05] {
+        for &margin in &self.tuning.position_margins_db {
             let pmm = self.designed(margin.min(m0), x);
             if let Ok(b) = solve_slot(&pmm, q3, b1, sched, Budget::Hard) {
                 return Ok((b, full));
@@ -1031,7 +1017,7 @@ impl<'a> Mpc<'a> {
             }
             // Relaxed bounds only where the loop learns the channel (see `learns_channel`).
             if self.learns_channel() {
-                for (e, xe) in relaxed_bounds(link, eps, x) {
+                for (e, xe) in relaxed_bounds(link, &self.tuning.relaxed_outages, eps, x) {
                     if let Some(found) = lengthened(e, xe, &self.designed(m_low, xe)) {
                         return Ok(found);
                     }
@@ -1041,7 +1027,7 @@ impl<'a> Mpc<'a> {
         // Step 4: relax the link's outage probability, keeping the last shares.
         let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
         let (mut relaxed, mut relaxed_eps) = (x, eps);
-        for (e, xe) in relaxed_bounds(link, eps, x) {
+        for (e, xe) in relaxed_bounds(link, &self.tuning.relaxed_outages, eps, x) {
             (relaxed, relaxed_eps) = (xe, e);
             let pe = self.designed(m_low, relaxed);
             if let Ok(b) = solve_slot(&pe, q3, b1, &last_only, Budget::Hard) {
@@ -1074,7 +1060,7 @@ impl<'a> Mpc<'a> {
             return Ok(found);
         }
         let pe = self.designed(m_low, relaxed);
-        for scale in [0.8, 0.5] {
+        for &scale in &self.tuning.last_resort_scales {
             let less = scaled(&|_| scale);
             if let Ok(b) = solve_slot(&pe, q3, b1, &less, Budget::Hard) {
                 return Ok(traded(b, &less, relaxed, Some(relaxed_eps)));
@@ -1184,7 +1170,7 @@ impl<'a> Mpc<'a> {
         let dt = p.slot;
         let q = self.pos(span.last).0;
         let q3 = at_altitude(p, &q);
-        let pm = self.margined(self.options.link_margin_db);
+        let pm = self.margined(self.tuning.link_margin_db);
         let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed).now;
         // The remaining USV path: the offline plan's, starting at the measurement. The re-solve
         // may move it by at most `hover_trust` from the offline path, which the offline P5
@@ -1219,7 +1205,7 @@ impl<'a> Mpc<'a> {
                 obstacles: &self.obstacles,
                 path: &path,
                 price: &price,
-                radius: self.options.hover_trust,
+                radius: self.tuning.hover_trust,
                 start_time: (n - 1 + self.inserted) as f64 * dt,
             };
             path = step.solve().map_err(|e| format!("P7: {e}"))?;

@@ -31,6 +31,8 @@
 //!                               # (0 to 0.6; 0.1, or 0 with a link reserve, when absent)
 //! hover_link_reserve_db = 2.0   # fade (dB) the hovers' link is planned to survive with all its
 //!                               # sensing (0 to 6; the Rician 2% fade with fading, else 0)
+//! [planner.search]              # optional: the planner's tuned numbers (models::PlannerOptions),
+//! screen_margin = 0.05          # also [planner.mission] and [planner.replanner]; README's table
 //! ```
 //!
 //! `extends` names a built-in scenario or a file path relative to the extending file. Tables

@@ -36,7 +36,7 @@ fn main() {
         let (_, scenario, _) = sim::monte_carlo::run_setup(&def, seed, i);
         let phases = Phases(Mutex::new(Vec::new()));
         let t0 = Instant::now();
-        let result = planner::plan_with_progress(&scenario, &phases);
+        let result = planner::plan_with_progress(&scenario, &scenario.planner.options, &phases);
         let end = Instant::now();
         let total = (end - t0).as_secs_f64();
         let mut list = phases.0.into_inner().expect("not poisoned");

@@ -64,7 +64,7 @@ pub fn run_scenario(def: &Definition, options: &JobOptions) -> Result<JobResult,
     let s = &def.scenario;
     let mission = {
         let progress = crate::progress::TerminalProgress::new(options.progress);
-        planner::plan_with_progress(s, &progress).map_err(|e| e.to_string())?
+        planner::plan_with_progress(s, &s.planner.options, &progress).map_err(|e| e.to_string())?
     };
     let verify = planner::verify(s, &mission.plan);
     let run_options = RunOptions {

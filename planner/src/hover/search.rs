@@ -1,7 +1,7 @@
 //! The proposed method's search over hover plans (Section III). A hover plan is a partition of
 //! the targets into hover points (each within Z targets and within the sensing reach of its
 //! point), their visiting order, each point's freedom in P3 (held at its start, within
-//! [`NEAR_ABOVE`] m of it, or free) and whether P3 plans the hover lengths that P6 needs
+//! `near_above` m of it, or free) and whether P3 plans the hover lengths that P6 needs
 //! ([`super::plan::Prepared::probed`]). Algorithm 1 fixes the partition from its least
 //! covering `E_in`; which partition is cheapest depends on the scenario and the array (under
 //! the model of `docs/model.md` a big cluster needs a long hover: the sensing SNR falls as `d⁴`
@@ -14,29 +14,29 @@
 //!    a count and capacity, see [`super::cluster::family`]).
 //! 2. **Screen.** Each clustering in a quick Bi-TSPN order ([`super::order::OrderOptions::quick`]),
 //!    held at its centroids, at P3's starting point with golden-section timed legs
-//!    ([`super::plan::start_plan`]); those within [`START_MARGIN`] of the least start get the
+//!    ([`super::plan::start_plan`]); those within `start_margin` of the least start get the
 //!    hover slots a P6 probe ([`super::probe`]) adds at it: a cheap estimate of the plan.
-//!    Where the tightest of [`STANDOFF_CAPS`] binds at one of a clustering's hover points, it
+//!    Where the tightest of `standoff_caps` binds at one of a clustering's hover points, it
 //!    is screened again with its stand-off radii capped there.
-//! 3. **Refine.** One hover point per target always, and up to [`MAX_REFINED`] clusterings of
-//!    several targets whose screen is within [`SCREEN_MARGIN`] of the least, and up to
-//!    [`MAX_REFINED`] more by the capped screen, are refined by P3
+//! 3. **Refine.** One hover point per target always, and up to `max_refined` clusterings of
+//!    several targets whose screen is within `screen_margin` of the least, and up to
+//!    `max_refined` more by the capped screen, are refined by P3
 //!    (clusterings held at their centroids; one target per point held above the targets, and
-//!    within [`NEAR_ABOVE`] m of them with P6's hover lengths in the Bi-TSPN and the UAV-energy
+//!    within `near_above` m of them with P6's hover lengths in the Bi-TSPN and the UAV-energy
 //!    orders), each order in full (Held-Karp up to 16 hover points,
 //!    [`super::order_search`] above). Clusterings whose probe failed at the start and whose
-//!    start is within [`SCREEN_MARGIN`] of the least fill the rest, and at least
-//!    [`UNPROBED_REFINED`] of them are refined however many pass (P3 and P5 move the USV from
+//!    start is within `screen_margin` of the least fill the rest, and at least
+//!    `unprobed_refined` of them are refined however many pass (P3 and P5 move the USV from
 //!    where the probe saw it: measured on the horizontal array, where no cluster's probe
 //!    passed at Γ_c = 12 and clusters won at Γ_c = 13). Each
 //!    structure is refined as it is, and again with its stand-off radii capped at each of
-//!    [`STANDOFF_CAPS`] that binds at one of its hover points.
-//! 4. **Aside.** Where a held clustering comes within [`TIGHTER_MARGIN`] of the least complete
+//!    `standoff_caps` that binds at one of its hover points.
+//! 4. **Aside.** Where a held clustering comes within `tighter_margin` of the least complete
 //!    figure of step 3 (a figure: P3's estimate plus the slots the P6 probe adds), the
 //!    clusterings step 3 refines under every smaller Z are refined held and probed too. Where
-//!    a held clustering then competes (its figure within [`FREE_MARGIN`] of the least), the
+//!    a held clustering then competes (its figure within `free_margin` of the least), the
 //!    competing clusterings, the clusterings step 3 refines under every smaller Z, and for each
-//!    of those the [`REDRAWN`] of least rough energy among its redrawn neighbours (its single
+//!    of those the `redrawn` of least rough energy among its redrawn neighbours (its single
 //!    targets kept, the rest clustered again: [`super::cluster::redrawn`]) are refined by P3
 //!    free, each single target's point started aside from its target with the USV under the
 //!    UAV. Measured on horizontal `paper-default`: 37.15 -> 36.72 kJ (six hover points, three
@@ -47,7 +47,7 @@
 //!    plan was unchanged) and at Γ_c = 10 on `paper-default`'s layouts; elsewhere the step costs
 //!    only the probes of step 3's candidates, which the mission reuses.
 //! 5. **Again.** Every refined candidate is probed in full; each whose probe adds slots to a
-//!    hover and whose figure is within [`AGAIN_MARGIN`] of the least complete figure is
+//!    hover and whose figure is within `again_margin` of the least complete figure is
 //!    refined by P3 again, every hover at least as long as P6 needs at its P3 solution,
 //!    started there ([`super::plan::Prepared::again_with`]). Why: P3's hover model ignores the
 //!    beams' interference, so where a requirement is looser it can plan a hover a slot shorter
@@ -63,10 +63,106 @@
 //!
 //! [`crate::mission::plan`] then ranks the refined candidates by P3's estimate plus the hover
 //! slots the probe adds at P3's solution, plans them in that order, skips each whose estimate
-//! is [`crate::mission::SKIP_ABOVE`] above a cheaper complete plan (and above that plan's own
-//! estimate), abandons each once a lower bound on its energy exceeds that plan, and keeps the
-//! cheapest. Every choice is a function of the scenario alone (fixed seeds, fixed margins,
-//! results collected in order), so the plan does not depend on the number of threads.
+//! is `skip_above` ([`models::MissionOptions`]) above a cheaper complete plan (and above
+//! that plan's own estimate), abandons each once a lower bound on its energy exceeds that
+//! plan, and keeps the cheapest. Every choice is a function of the scenario and its options
+//! alone (fixed seeds, fixed margins, results collected in order), so the plan does not
+//! depend on the number of threads.
+//!
+//! # The options and their defaults
+//!
+//! Every tuned number of the search is a field of [`SearchOptions`] (a scenario's
+//! `[planner.search]` table; `docs/planner.md` says what each trades). Why the defaults are
+//! what they are:
+//!
+//! * `near_above` (default `15.0`): radius (m) around each target within which the
+//!   one-per-target structures near the targets keep their hover points: close enough above
+//!   the target that P6 stays as cheap as straight above, far enough to shorten the flight.
+//!
+//! * `start_margin` (default `0.15`): structures whose P3 starting point alone (no probe)
+//!   is more than this fraction above the least are not probed.
+//!
+//! * `pre_screened` (default `40`): clusterings screened at P3's start: the least by
+//!   [`Prepared::rough_energy`] (with one hover point per target always).
+//!
+//! * `screen_margin` (default `0.04`): clusterings whose screen is within this fraction of
+//!   the least are refined by P3.
+//!
+//! * `max_refined` (default `3`): most clusterings of several targets per hover point
+//!   refined by P3 (one target per hover point is always refined).
+//!
+//! * `standoff_caps` (default `[100.0]`): stand-off caps (m): every structure is refined
+//!   again with its stand-off radii capped at each of these that binds at one of its hover
+//!   points at P3's start ([`super::plan::Prepared::standoff_capped`]).
+//!
+//!   Why: the stand-off rule ([`super::standoff`]) minimizes the hover's radio energy
+//!   alone, which falls with the USV's distance out to the link's reach once the sensing
+//!   beams are clear of it, so a looser link (a lower Γ_c) parks the USV farther (104 m at
+//!   Γ_c = 10 on `paper-default`, 84-89 m at 12-13), its sailing between the wider circles
+//!   is not in the rule, and P3 (a local method) keeps the radii it starts from. The caps
+//!   are the same at every setting, so a looser setting searches the radii of a tighter one
+//!   too. Measured on the 48 points of `gamma-c` of `tests/tests/consistent_sweeps.rs`
+//!   (before the skip margin `planner.mission.skip_above`): looser points dearer by more
+//!   than 0.5% than tighter ones 13 -> 2 of 192 pairs, most 2.9% -> 0.83%, the 48 plans 5.1
+//!   kJ cheaper in sum, in 24% more time; caps of 100 and 90 m left 3 pairs, 95 m 10, 90 m
+//!   4 (the count moves with any change, the local methods' spread). At `paper-default`'s
+//!   Γ_c = 13 no cap binds.
+//!
+//!   The screen (step 2) ranks the clusterings at their capped starts too, and step 3
+//!   refines the best of both rankings: the cap is the same at every setting, so a looser
+//!   Γ_c ranks the clusterings by where a tighter link parks the USV as well. Measured on
+//!   `paper-default` at Γ_c = 10 and Γ_s^total = 12 dB, which planned 35.79 kJ against
+//!   35.60 at Γ_c = 11 (a held clustering of eight points of up to four targets, which the
+//!   Γ_c = 11 screen ranked third at its Z and the Γ_c = 10 screen sixth): with both
+//!   rankings it plans 35.71 kJ, a held clustering of eight points of up to two targets
+//!   with the USV within 100 m, which the uncapped screen did not refine (its uncapped P3
+//!   estimate is 43.96 kJ, the capped 37.35). On the four lines of
+//!   `tests/tests/consistent_sweeps.rs` and the horizontal lines of the generator's layouts
+//!   2 and 3 (228 points) 8 plans are cheaper and none dearer, and on the four no looser
+//!   point is dearer than a tighter one by more than 0.5% any more (1 pair before); the
+//!   plans of Γ_c = 10-12 take 30-45% longer (`paper-default`, 2.5 -> 3.5 s at Γ_c = 10),
+//!   and at Γ_c = 13 nothing binds.
+//!
+//! * `free_margin` (default `0.03`): a clustering of several targets per point whose held
+//!   figure is within this fraction of the least competes, and step 4 runs
+//!   (`aside_clusterings`). At `paper-default` the held clusters' figures are 3.5-4.6%
+//!   above the one-per-target plans' under the vertical array, and 0-2% under the
+//!   horizontal one.
+//!
+//! * `redrawn` (default `2`): redrawn neighbours of each clustering refined free in step 4
+//!   (by rough energy, [`super::plan::Prepared::rough_energy`]: on horizontal
+//!   `paper-default` the redrawn partition that wins, 36.72 kJ, is the second of 26 by it).
+//!
+//! * `unprobed_refined` (default `2`): clusterings whose probe failed at the start (P6
+//!   alone met no hover at the centroids) that step 3 refines at least, by their start
+//!   within `screen_margin` of the least, besides the room the probed ones leave of
+//!   `max_refined`.
+//!
+//!   Why: the probe at the start is weak evidence (P3 and P5 move the USV), and a fill that
+//!   depends on how many probed clusterings pass makes the search of one setting miss what
+//!   a tighter one refines. Measured on horizontal `paper-default` at Γ_c = 13: at
+//!   Γ_s^total = 12 dB one probed clustering passed and the fill refined the least start
+//!   (six points of up to seven targets, whose redrawn neighbour plans 36.72 kJ); at 10 dB
+//!   three passed, nothing was filled, and the point planned 36.95 kJ; with two filled
+//!   always, 36.30 kJ (the least start and one 0.03% above it).
+//!
+//! * `tighter_margin` (default `0.06`): where a held clustering's figure is within this
+//!   fraction of the least complete figure, the clusterings step 3 refines under every
+//!   smaller Z are refined held as well, before step 4 looks for competing clusterings
+//!   among all of them.
+//!
+//!   Why: the search of a smaller Z refines its own best clusterings, and one of them can
+//!   win there by step 4 while the larger Z's screen ranks larger clusters first. Measured
+//!   on horizontal `paper-default` at Γ_s = 5 dB: at Z = 2 a held clustering of 12 points
+//!   of up to two targets competed (figure 39.58 kJ against the least complete 40.26) and
+//!   its free neighbour planned 38.69 kJ; at Z = 3 the only held cluster came 3.4% above
+//!   the least and the point planned 39.39 kJ; refined, the Z = 2 clustering competes at Z
+//!   = 3 too, and the point plans 38.69 kJ. Under the vertical array the held clusters of
+//!   `paper-default` come 8% above the least, where the step costs nothing.
+//!
+//! * `again_margin` (default `0.03`): candidates whose figure is within this fraction of
+//!   the least complete figure, and whose P6 probe adds slots to a hover, are refined again
+//!   with P6's hover lengths (step 5).
 
 use super::cluster::{Clustering, family};
 use super::order::Order;
@@ -75,102 +171,9 @@ use super::points::HoverPlan;
 use super::probe::{probe_extra_slots, probed_figure};
 use super::refine::RefineError;
 use crate::progress::{Progress, Silent};
-use models::{CurrentField, Scenario};
+use models::{CurrentField, Scenario, SearchOptions};
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// Radius (m) around each target within which the one-per-target structures near the targets
-/// keep their hover points: close enough above the target that P6 stays as cheap as straight
-/// above, far enough to shorten the flight.
-pub const NEAR_ABOVE: f64 = 15.0;
-
-/// Structures whose P3 starting point alone (no probe) is more than this fraction above the
-/// least are not probed.
-pub const START_MARGIN: f64 = 0.15;
-
-/// Clusterings screened at P3's start: the least by [`Prepared::rough_energy`] (with one
-/// hover point per target always).
-pub const PRE_SCREENED: usize = 40;
-
-/// Clusterings whose screen is within this fraction of the least are refined by P3.
-pub const SCREEN_MARGIN: f64 = 0.04;
-
-/// Most clusterings of several targets per hover point refined by P3 (one target per hover
-/// point is always refined).
-pub const MAX_REFINED: usize = 3;
-
-/// Stand-off caps (m): every structure is refined again with its stand-off radii capped at
-/// each of these that binds at one of its hover points at P3's start
-/// ([`super::plan::Prepared::standoff_capped`]).
-///
-/// Why: the stand-off rule ([`super::standoff`]) minimizes the hover's radio energy alone, which
-/// falls with the USV's distance out to the link's reach once the sensing beams are clear of
-/// it, so a looser link (a lower Γ_c) parks the USV farther (104 m at Γ_c = 10 on
-/// `paper-default`, 84-89 m at 12-13), its sailing between the wider circles is not in the
-/// rule, and P3 (a local method) keeps the radii it starts from. The caps are the same at every
-/// setting, so a looser setting searches the radii of a tighter one too. Measured on the 48
-/// points of `gamma-c` of `tests/tests/consistent_sweeps.rs` (before the skip margin
-/// [`crate::mission::SKIP_ABOVE`]): looser points dearer by more than 0.5% than tighter ones
-/// 13 -> 2 of 192 pairs, most 2.9% -> 0.83%, the 48 plans 5.1 kJ cheaper in sum, in 24% more
-/// time; caps of 100 and 90 m left 3 pairs, 95 m 10, 90 m 4 (the count moves with any change,
-/// the local methods' spread). At `paper-default`'s Γ_c = 13 no cap binds.
-///
-/// The screen (step 2) ranks the clusterings at their capped starts too, and step 3 refines
-/// the best of both rankings: the cap is the same at every setting, so a looser Γ_c ranks the
-/// clusterings by where a tighter link parks the USV as well. Measured on `paper-default` at
-/// Γ_c = 10 and Γ_s^total = 12 dB, which planned 35.79 kJ against 35.60 at Γ_c = 11 (a held
-/// clustering of eight points of up to four targets, which the Γ_c = 11 screen ranked third at
-/// its Z and the Γ_c = 10 screen sixth): with both rankings it plans 35.71 kJ, a held
-/// clustering of eight points of up to two targets with the USV within 100 m, which the
-/// uncapped screen did not refine (its uncapped P3 estimate is 43.96 kJ, the capped 37.35).
-/// On the four lines of `tests/tests/consistent_sweeps.rs` and the horizontal lines of the
-/// generator's layouts 2 and 3 (228 points) 8 plans are cheaper and none dearer, and on the
-/// four no looser point is dearer than a tighter one by more than 0.5% any more (1 pair
-/// before); the plans of Γ_c = 10-12 take 30-45% longer (`paper-default`, 2.5 -> 3.5 s at
-/// Γ_c = 10), and at Γ_c = 13 nothing binds.
-pub const STANDOFF_CAPS: [f64; 1] = [100.0];
-
-/// A clustering of several targets per point whose held figure is within this fraction of the
-/// least competes, and step 4 runs (`aside_clusterings`). At `paper-default` the held
-/// clusters' figures are 3.5-4.6% above the one-per-target plans' under the vertical array,
-/// and 0-2% under the horizontal one.
-pub const FREE_MARGIN: f64 = 0.03;
-
-/// Redrawn neighbours of each clustering refined free in step 4 (by rough energy,
-/// [`super::plan::Prepared::rough_energy`]: on horizontal `paper-default` the redrawn
-/// partition that wins, 36.72 kJ, is the second of 26 by it).
-pub const REDRAWN: usize = 2;
-
-/// Clusterings whose probe failed at the start (P6 alone met no hover at the centroids) that
-/// step 3 refines at least, by their start within [`SCREEN_MARGIN`] of the least, besides
-/// the room the probed ones leave of [`MAX_REFINED`].
-///
-/// Why: the probe at the start is weak evidence (P3 and P5 move the USV), and a fill that
-/// depends on how many probed clusterings pass makes the search of one setting miss what a
-/// tighter one refines. Measured on horizontal `paper-default` at Γ_c = 13: at
-/// Γ_s^total = 12 dB one probed clustering passed and the fill refined the least start
-/// (six points of up to seven targets, whose redrawn neighbour plans 36.72 kJ); at 10 dB three
-/// passed, nothing was filled, and the point planned 36.95 kJ; with two filled always,
-/// 36.30 kJ (the least start and one 0.03% above it).
-pub const UNPROBED_REFINED: usize = 2;
-
-/// Where a held clustering's figure is within this fraction of the least complete figure,
-/// the clusterings step 3 refines under every smaller Z are refined held as well, before
-/// step 4 looks for competing clusterings among all of them.
-///
-/// Why: the search of a smaller Z refines its own best clusterings, and one of them can win
-/// there by step 4 while the larger Z's screen ranks larger clusters first. Measured on
-/// horizontal `paper-default` at Γ_s = 5 dB: at Z = 2 a held clustering of 12 points of up to
-/// two targets competed (figure 39.58 kJ against the least complete 40.26) and its free
-/// neighbour planned 38.69 kJ; at Z = 3 the only held cluster came 3.4% above the least and
-/// the point planned 39.39 kJ; refined, the Z = 2 clustering competes at Z = 3 too, and the
-/// point plans 38.69 kJ. Under the vertical array the held clusters of `paper-default` come
-/// 8% above the least, where the step costs nothing.
-pub const TIGHTER_MARGIN: f64 = 0.06;
-
-/// Candidates whose figure is within this fraction of the least complete figure, and whose P6
-/// probe adds slots to a hover, are refined again with P6's hover lengths (step 5).
-pub const AGAIN_MARGIN: f64 = 0.03;
 
 /// A refined candidate hover plan and how it was made.
 #[derive(Debug, Clone)]
@@ -191,7 +194,7 @@ pub struct Candidate {
 enum Shape {
     /// Not at all.
     Held,
-    /// Within [`NEAR_ABOVE`] of their starts.
+    /// Within `near_above` of their starts.
     Near,
     /// Freely, each single target's point started away from its target with the USV under
     /// the UAV ([`super::plan::prepare_ordered`]'s `separate`).
@@ -222,7 +225,7 @@ type CandidateKey = (
 );
 
 impl Structure {
-    fn label(&self, clustering: &Clustering, probed: bool) -> String {
+    fn label(&self, clustering: &Clustering, probed: bool, near_above: f64) -> String {
         let e = clustering.clusters.len();
         let largest = clustering.largest();
         let points = if largest == 1 {
@@ -238,7 +241,7 @@ impl Structure {
         let shape = match (self.shape, largest == 1) {
             (Shape::Held, true) => "above every target (held)".to_string(),
             (Shape::Held, false) => "at the centroids (held)".to_string(),
-            (Shape::Near, _) => format!("within {NEAR_ABOVE} m of every target"),
+            (Shape::Near, _) => format!("within {near_above} m of every target"),
             (Shape::Free, _) => "free, single targets sensed aside".to_string(),
         };
         let lengths = if probed {
@@ -268,7 +271,7 @@ struct Job {
 
 /// The P3 jobs for clustering `i` of the family (module documentation, step 3). A clustering
 /// of several targets per point: held at its centroids, with P3's own hover times. One target
-/// per point: held above the targets (sequential access's plan), and within [`NEAR_ABOVE`] m
+/// per point: held above the targets (sequential access's plan), and within `near_above` m
 /// of them with P6's hover lengths, in the Bi-TSPN and in the UAV-energy order.
 /// (Measured on `paper-default` and its generator's layouts: free hover points and clusters
 /// planned with the lengths P6 needs at P3's start never won; P6's lengths at the start are
@@ -298,12 +301,13 @@ fn jobs_for(i: usize, singles: bool, all_probed: bool) -> Vec<Job> {
 }
 
 /// The clusterings of several targets per point that step 3 refines when every cluster has
-/// at most `level` targets (the search of that Z): up to [`MAX_REFINED`] by screen within
-/// [`SCREEN_MARGIN`] of the least, then clusterings whose probe failed at the start (P3
-/// then moves the USV, and P5 moves it again) by their start within [`SCREEN_MARGIN`] of the
-/// least start: as many as the probed ones leave room for, at least [`UNPROBED_REFINED`];
-/// and up to [`MAX_REFINED`] by the screen at the capped starts (`capped`).
+/// at most `level` targets (the search of that Z): up to `max_refined` by screen within
+/// `screen_margin` of the least, then clusterings whose probe failed at the start (P3
+/// then moves the USV, and P5 moves it again) by their start within `screen_margin` of the
+/// least start: as many as the probed ones leave room for, at least `unprobed_refined`;
+/// and up to `max_refined` by the screen at the capped starts (`capped`).
 fn refined_at(
+    search: &SearchOptions,
     family: &[Clustering],
     screens: &[Option<f64>],
     capped: &[Option<f64>],
@@ -316,16 +320,19 @@ fn refined_at(
         .filter(|&i| at(i))
         .filter_map(|i| starts[i].as_ref().map(|h| h.estimated_energy_j))
         .fold(f64::INFINITY, f64::min);
-    let mut chosen = screened_at(family, screens, level);
-    let from_capped = screened_at(family, capped, level);
+    let mut chosen = screened_at(search, family, screens, level);
+    let from_capped = screened_at(search, family, capped, level);
     let probed = chosen.len();
     let mut unprobed: Vec<(usize, f64)> = (0..singles)
         .filter(|&i| at(i) && screens[i].is_none())
         .filter_map(|i| starts[i].as_ref().map(|h| (i, h.estimated_energy_j)))
-        .filter(|r| r.1 <= least_start * (1.0 + SCREEN_MARGIN))
+        .filter(|r| r.1 <= least_start * (1.0 + search.screen_margin))
         .collect();
     unprobed.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    let room = MAX_REFINED.saturating_sub(probed).max(UNPROBED_REFINED);
+    let room = search
+        .max_refined
+        .saturating_sub(probed)
+        .max(search.unprobed_refined);
     chosen.extend(unprobed.iter().take(room).map(|r| r.0));
     for i in from_capped {
         if !chosen.contains(&i) {
@@ -335,10 +342,15 @@ fn refined_at(
     chosen
 }
 
-/// Up to [`MAX_REFINED`] clusterings of several targets per point, of at most `level` targets
-/// each, by `screens` within [`SCREEN_MARGIN`] of the least (one target per point included
+/// Up to `max_refined` clusterings of several targets per point, of at most `level` targets
+/// each, by `screens` within `screen_margin` of the least (one target per point included
 /// in the least, never chosen).
-fn screened_at(family: &[Clustering], screens: &[Option<f64>], level: usize) -> Vec<usize> {
+fn screened_at(
+    search: &SearchOptions,
+    family: &[Clustering],
+    screens: &[Option<f64>],
+    level: usize,
+) -> Vec<usize> {
     let singles = family.len() - 1;
     let mut ranked: Vec<(usize, f64)> = (0..family.len())
         .filter(|&i| family[i].largest() <= level)
@@ -348,9 +360,9 @@ fn screened_at(family: &[Clustering], screens: &[Option<f64>], level: usize) -> 
     let least_screen = ranked.first().map_or(f64::INFINITY, |r| r.1);
     ranked
         .iter()
-        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + SCREEN_MARGIN))
+        .filter(|r| r.0 != singles && r.1 <= least_screen * (1.0 + search.screen_margin))
         .map(|r| r.0)
-        .take(MAX_REFINED)
+        .take(search.max_refined)
         .collect()
 }
 
@@ -375,6 +387,7 @@ fn refine_jobs(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
+    search: &SearchOptions,
     pool: &[Clustering],
     jobs: &[Job],
     orders: &[(usize, Order)],
@@ -411,12 +424,13 @@ fn refine_jobs(
         );
         let pr = match s.shape {
             Shape::Held => pr.held(),
-            Shape::Near => pr.within(NEAR_ABOVE),
+            Shape::Near => pr.within(search.near_above),
             Shape::Free => pr,
         };
         // The structure as it is, then under every stand-off cap that binds at a hover point.
         let variants = std::iter::once(None).chain(
-            STANDOFF_CAPS
+            search
+                .standoff_caps
                 .iter()
                 .filter(|&&cap| pr.cap_binds(cap))
                 .map(|&cap| Some(cap)),
@@ -451,7 +465,7 @@ fn refine_jobs(
                     pr
                 };
                 let held = pr.is_held();
-                let mut label = s.label(&pool[s.clustering], job.probed);
+                let mut label = s.label(&pool[s.clustering], job.probed, search.near_above);
                 if let Some(cap) = cap {
                     label.push_str(&format!(", USV within {cap} m"));
                 }
@@ -551,14 +565,15 @@ fn held_cluster_figures<'a>(
 /// Step 4 of the module documentation: the clusterings to refine free with their single
 /// targets sensed aside, from step 3's probed candidates. A clustering of several targets per
 /// point competes when one of its held candidates' figure ([`figure`]) is within
-/// [`FREE_MARGIN`] of the least complete figure ([`least_complete`]). The
-/// competing clusterings (up to [`MAX_REFINED`], least figure first) each come with the
-/// [`REDRAWN`] of least rough energy among their redrawn neighbours
+/// `free_margin` of the least complete figure ([`least_complete`]). The
+/// competing clusterings (up to `max_refined`, least figure first) each come with the
+/// `redrawn` of least rough energy among their redrawn neighbours
 /// ([`super::cluster::redrawn`]), distinct partitions only.
 fn aside_clusterings(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
+    search: &SearchOptions,
     pool: &[Clustering],
     jobs: &[Job],
     refined: &[Refined],
@@ -568,12 +583,12 @@ fn aside_clusterings(
     let k = scenario.targets.len();
     let least = least_complete(p, refined);
     let mut competing: Vec<(usize, f64)> = held_cluster_figures(p, k, pool, jobs, refined)
-        .filter(|f| f.1 < least * (1.0 + FREE_MARGIN))
+        .filter(|f| f.1 < least * (1.0 + search.free_margin))
         .collect();
     competing.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     let mut chosen: Vec<usize> = Vec::new();
     for (i, _) in competing {
-        if !chosen.contains(&i) && chosen.len() < MAX_REFINED {
+        if !chosen.contains(&i) && chosen.len() < search.max_refined {
             chosen.push(i);
         }
     }
@@ -610,7 +625,7 @@ fn aside_clusterings(
         near.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut taken = 0;
         for (_, c) in near {
-            if taken == REDRAWN {
+            if taken == search.redrawn {
                 break;
             }
             let partition = c.partition();
@@ -625,12 +640,13 @@ fn aside_clusterings(
 }
 
 /// Step 5 of the module documentation: every probed candidate of `refined` whose probe adds
-/// slots to a hover and whose figure is within [`AGAIN_MARGIN`] of the least complete figure
+/// slots to a hover and whose figure is within `again_margin` of the least complete figure
 /// is refined by P3 again, with each hover at least as long as P6 needs at its P3 solution and
 /// started there; longest first, results in order.
 fn refine_again(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
+    search: &SearchOptions,
     refined: &[Refined],
     progress: &dyn Progress,
 ) -> Vec<Refinement> {
@@ -645,7 +661,7 @@ fn refine_again(
                 .probe
                 .as_deref()
                 .is_some_and(|x| x.iter().any(|n| n.is_some_and(|n| n > 0)));
-            adds && figure(p, c).0 <= least * (1.0 + AGAIN_MARGIN)
+            adds && figure(p, c).0 <= least * (1.0 + search.again_margin)
         })
         .collect();
     if chosen.is_empty() {
@@ -693,6 +709,7 @@ pub fn candidates(
     scenario: &Scenario,
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
+    search: &SearchOptions,
     progress: &dyn Progress,
 ) -> Result<Vec<Candidate>, RefineError> {
     let p = &scenario.params;
@@ -723,7 +740,7 @@ pub fn candidates(
     let t2 = Instant::now();
     progress.phase("screening the clusterings at P3's start", family.len());
     // Step 3: every clustering held at its centroids, at P3's starting point with timed legs,
-    // then the P6 probe of those within START_MARGIN of the least.
+    // then the P6 probe of those within `search.start_margin` of the least.
     let held = Structure {
         clustering: 0,
         usv_weight: 1.0,
@@ -747,7 +764,7 @@ pub fn candidates(
             .held()
         })
         .collect();
-    // The PRE_SCREENED clusterings of least rough energy (and one hover per target) get a start.
+    // The `search.pre_screened` clusterings of least rough energy (and one hover per target) get a start.
     let mut rough: Vec<(usize, f64)> = prepared
         .iter()
         .map(|pr| pr.rough_energy(p))
@@ -755,13 +772,17 @@ pub fn candidates(
         .collect();
     rough.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     let mut screened = vec![false; family.len()];
-    for r in rough.iter().take(PRE_SCREENED) {
+    for r in rough.iter().take(search.pre_screened) {
         screened[r.0] = true;
     }
     screened[family.len() - 1] = true;
     // Each screened clustering's start, and where the stand-off cap binds at one of its
     // hover points, its start under the (tightest) cap too.
-    let cap = STANDOFF_CAPS.iter().copied().fold(f64::INFINITY, f64::min);
+    let cap = search
+        .standoff_caps
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     let (starts, capped_starts): (Vec<Option<HoverPlan>>, Vec<Option<HoverPlan>>) = prepared
         .into_par_iter()
         .with_max_len(1)
@@ -783,7 +804,8 @@ pub fn candidates(
         .flatten()
         .map(|h| h.estimated_energy_j)
         .fold(f64::INFINITY, f64::min);
-    let near_least = |h: &HoverPlan| h.estimated_energy_j <= least_start * (1.0 + START_MARGIN);
+    let near_least =
+        |h: &HoverPlan| h.estimated_energy_j <= least_start * (1.0 + search.start_margin);
     progress.phase(
         "P6 probes of the best starts",
         [&starts, &capped_starts]
@@ -813,12 +835,12 @@ pub fn candidates(
     let capped_screens = screen(&capped_starts);
     // Step 3: the clusterings to refine, by screen; one target per hover point always.
     let singles = family.len() - 1;
-    let mut chosen = refined_at(&family, &screens, &capped_screens, &starts, p.z_max);
+    let mut chosen = refined_at(search, &family, &screens, &capped_screens, &starts, p.z_max);
     chosen.insert(0, singles);
     // What step 3 refines under every smaller Z, for step 4.
     let mut tighter: Vec<usize> = Vec::new();
     for level in (2..p.z_max).rev() {
-        for i in refined_at(&family, &screens, &capped_screens, &starts, level) {
+        for i in refined_at(search, &family, &screens, &capped_screens, &starts, level) {
             if !tighter.contains(&i) {
                 tighter.push(i);
             }
@@ -854,7 +876,7 @@ pub fn candidates(
             progress.phase(refining, jobs.len());
         }
         let mut out = refine_jobs(
-            scenario, current, options, pool, jobs, orders, t0, t1, progress,
+            scenario, current, options, search, pool, jobs, orders, t0, t1, progress,
         );
         probe_all(scenario, current, &mut out, probing, progress);
         out
@@ -869,7 +891,7 @@ pub fn candidates(
     );
     // Step 4: where a held cluster comes near, what step 3 refines under every smaller Z;
     // where one competes, free structures with single targets sensed aside.
-    let near = least_complete(p, &refined) * (1.0 + TIGHTER_MARGIN);
+    let near = least_complete(p, &refined) * (1.0 + search.tighter_margin);
     if held_cluster_figures(p, k, &pool, &jobs, &refined).any(|f| f.1 < near) {
         let ids: Vec<usize> = tighter
             .iter()
@@ -892,7 +914,9 @@ pub fn candidates(
             refined.extend(more);
         }
     }
-    let aside = aside_clusterings(scenario, current, options, &pool, &jobs, &refined, &tighter);
+    let aside = aside_clusterings(
+        scenario, current, options, search, &pool, &jobs, &refined, &tighter,
+    );
     let first_aside = pool.len();
     pool.extend(aside);
     let aside_jobs: Vec<Job> = (first_aside..pool.len())
@@ -912,7 +936,7 @@ pub fn candidates(
         "P3 refinement of free structures, single targets sensed aside",
         "P6 probes of the free structures",
     ));
-    let again = refine_again(scenario, current, &refined, progress);
+    let again = refine_again(scenario, current, search, &refined, progress);
     let refined: Vec<Refinement> = refined.into_iter().flatten().chain(again).collect();
     let t3 = Instant::now();
     let mut seen: Vec<CandidateKey> = Vec::new();
@@ -961,7 +985,13 @@ pub fn select(
     current: &(dyn CurrentField + Sync),
     options: &HoverOptions,
 ) -> Result<HoverPlan, RefineError> {
-    let list = candidates(scenario, current, options, &Silent)?;
+    let list = candidates(
+        scenario,
+        current,
+        options,
+        &scenario.planner.options.search,
+        &Silent,
+    )?;
     Ok(list
         .into_iter()
         .min_by(|a, b| {
@@ -1021,12 +1051,26 @@ mod tests {
                 .collect()
         };
         // At Γ_c = 13 the rule's radii are within the cap: nothing to try.
-        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+        let list = candidates(
+            &s,
+            &s.current,
+            &HoverOptions::default(),
+            &SearchOptions::default(),
+            &Silent,
+        )
+        .unwrap();
         assert!(capped(&list).is_empty());
         // At Γ_c = 10 they sit at the link's reach, beyond it.
         s.params.gamma_c = 10.0;
-        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
-        let cap = STANDOFF_CAPS[0];
+        let list = candidates(
+            &s,
+            &s.current,
+            &HoverOptions::default(),
+            &SearchOptions::default(),
+            &Silent,
+        )
+        .unwrap();
+        let cap = SearchOptions::default().standoff_caps[0];
         assert!(
             list.iter()
                 .any(|c| c.hover.standoff.iter().any(|&r| r > cap)),
@@ -1091,7 +1135,14 @@ mod tests {
         let mut s = crate::testing::paper_default_layout(3);
         s.params.gamma_c = 10.0;
         s.params.gamma_s_total_db = 10.0;
-        let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+        let list = candidates(
+            &s,
+            &s.current,
+            &HoverOptions::default(),
+            &SearchOptions::default(),
+            &Silent,
+        )
+        .unwrap();
         let suffix = ", P3 again with P6's hover lengths";
         let again: Vec<&Candidate> = list.iter().filter(|c| c.label.ends_with(suffix)).collect();
         assert!(!again.is_empty(), "step 5 ran");
@@ -1123,7 +1174,7 @@ mod tests {
 
     #[test]
     fn the_held_clusterings_of_a_smaller_z_are_refined_where_held_clusters_come_near() {
-        // Horizontal `paper-default` at Γ_s = 5 dB ([`TIGHTER_MARGIN`]'s case): at Z = 3 the
+        // Horizontal `paper-default` at Γ_s = 5 dB (`tighter_margin`'s case): at Z = 3 the
         // screen ranks clusters of three first, and Z = 2's held clusterings (one of which
         // competes there and plans the cheaper plan by step 4) are refined at Z = 3 as well.
         let held = |z: usize| -> Vec<Vec<Vec<usize>>> {
@@ -1131,7 +1182,14 @@ mod tests {
             s.params.array = models::params::ArrayGeometry::Horizontal;
             s.params.gamma_s_db = 5.0;
             s.params.z_max = z;
-            let list = candidates(&s, &s.current, &HoverOptions::default(), &Silent).unwrap();
+            let list = candidates(
+                &s,
+                &s.current,
+                &HoverOptions::default(),
+                &SearchOptions::default(),
+                &Silent,
+            )
+            .unwrap();
             list.iter()
                 .filter(|c| c.label.ends_with("(held)") && c.hover.points.len() < 15)
                 .map(|c| {
@@ -1180,7 +1238,7 @@ mod tests {
         let none = vec![None; family.len()];
         let starts: Vec<Option<HoverPlan>> = vec![None; family.len()];
         assert_eq!(refined_at(&family, &screens, &none, &starts, 2), [0, 1, 2]);
-        // The capped screen ranks 4 and 3 first (0 and 5 beyond SCREEN_MARGIN of its least).
+        // The capped screen ranks 4 and 3 first (0 and 5 beyond `screen_margin` of its least).
         let capped = [
             Some(104.5),
             None,

@@ -55,14 +55,23 @@ fn defaults() -> BTreeMap<String, String> {
             toml::Value::try_from(crate::MonteCarloSpec::default()),
         ),
     ];
+    /// Each leaf of `t` under `path` (a sub-table such as `planner.search` is not a key).
+    fn leaves(path: &str, t: toml::Table, out: &mut BTreeMap<String, String>) {
+        for (key, v) in t {
+            match v {
+                toml::Value::Table(sub) => leaves(&format!("{path}.{key}"), sub, out),
+                v => {
+                    out.insert(format!("{path}.{key}"), format!("`{v}`"));
+                }
+            }
+        }
+    }
     let mut out = BTreeMap::new();
     for (table, value) in tables {
         let toml::Value::Table(t) = value.expect("defaults serialize") else {
             panic!("{table}: the default does not serialize to a table");
         };
-        for (key, v) in t {
-            out.insert(format!("{table}.{key}"), format!("`{v}`"));
-        }
+        leaves(table, t, &mut out);
     }
     out
 }
@@ -440,11 +449,17 @@ fn the_trace_finds_the_format_s_keys() {
         "obstacles.radius",
         "truth.channel_state",
         "planner.probed_hover_lengths",
+        "planner.search.screen_margin",
+        "planner.replanner.relaxed_outages",
         "monte_carlo.thrust_fraction_min",
     ] {
         assert!(schema.contains_key(key), "{key} not traced: {schema:?}");
     }
     assert!(!schema.contains_key("params"), "a table is not a key");
+    assert!(
+        !schema.contains_key("planner.search"),
+        "a sub-table is not a key"
+    );
     assert_eq!(schema["params.array"], ["vertical", "horizontal", "planar"]);
     assert_eq!(schema["current.kind"], ["wave", "none"]);
 }
