@@ -558,3 +558,33 @@ fn a_value_with_a_newline_is_quoted_on_the_errors_one_line() {
     );
     rejects(&text, &["params.antennas_x", "\"QQ\\nar\""]);
 }
+
+#[test]
+fn the_planner_s_options_load_from_their_sub_tables_and_are_refused_out_of_range() {
+    let def = load(&format!(
+        "{GOOD}\n[planner.search]\nscreen_margin = 0.05\nstandoff_caps = [90.0, 100.0]\n\
+         [planner.replanner]\nmax_hover_extension = 6\n"
+    ))
+    .unwrap();
+    let options = &def.scenario.planner.options;
+    assert_eq!(options.search.screen_margin, 0.05);
+    assert_eq!(options.search.standoff_caps, [90.0, 100.0]);
+    assert_eq!(options.replanner.max_hover_extension, 6);
+    assert_eq!(options.mission, models::MissionOptions::default());
+    for (table, key, bad, range) in [
+        ("search", "screen_margin", "1.5", "[0, 1]"),
+        ("search", "pre_screened", "0", "[1, 100000]"),
+        ("search", "standoff_caps", "[0.5]", "each in [1, 10000]"),
+        ("mission", "skip_above", "nan", "[0, 1]"),
+        ("replanner", "relaxed_outages", "[0.1, 0.01]", "increasing"),
+    ] {
+        rejects(
+            &format!("{GOOD}\n[planner.{table}]\n{key} = {bad}\n"),
+            &[&format!("planner.{table}.{key}"), range],
+        );
+    }
+    rejects(
+        &format!("{GOOD}\n[planner.search]\nscreen_margn = 0.05\n"),
+        &["screen_margn"],
+    );
+}
