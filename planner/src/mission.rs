@@ -1221,7 +1221,7 @@ mod tests {
     fn progress_names_every_phase_in_order_and_counts_its_steps() {
         let s = scenarios::builtin("paper-default").unwrap().scenario;
         let recorder = crate::progress::record::Recorder::default();
-        let m = plan_with_progress(&s, &recorder).unwrap();
+        let m = plan_with_progress(&s, &s.planner.options, &recorder).unwrap();
         let phases = recorder.0.into_inner().unwrap();
         let names: Vec<&str> = phases.iter().map(|p| p.0.as_str()).collect();
         let at = |prefix: &str| {
@@ -1348,6 +1348,7 @@ mod tests {
         .unwrap();
         let params = hover_params(&s);
         let per_slot = s.params.slot * s.params.hover_power();
+        let most = s.planner.options.mission.max_extra_hover_slots;
         // P5 at each rung of the ladder, as the stages would try them.
         let first_met = |hover: &HoverPlan, e: usize| {
             let starts = hover_start_times(&s, hover);
@@ -1361,7 +1362,7 @@ mod tests {
             let unmet: Vec<usize> = (0..x.len()).filter(|&e| x[e].is_none()).collect();
             if unmet.is_empty() {
                 assert_eq!(
-                    affordable_lengths(&s, &c.hover, &[], 0.0, 0.0, 0.0),
+                    affordable_lengths(&s, &c.hover, &[], 0.0, 0.0, 0.0, most),
                     Ok(vec![])
                 );
                 continue;
@@ -1372,14 +1373,14 @@ mod tests {
                 .map(|&e| first_met(&c.hover, e).expect("P5 meets it by 32 more slots"))
                 .collect();
             // Affording everything, each hover starts at the first rung P5 meets.
-            let loose = affordable_lengths(&s, &c.hover, &unmet, figure, f64::INFINITY, 0.0);
+            let loose = affordable_lengths(&s, &c.hover, &unmet, figure, f64::INFINITY, 0.0, most);
             assert_eq!(loose, Ok(want.clone()), "{}", c.label);
             // Affording half a slot less than the hovers need together, it is skipped.
             let needed: usize = want.iter().sum();
             if needed > 0 {
                 lengthened += 1;
                 let skip = figure + (needed as f64 - 0.5) * per_slot;
-                let tight = affordable_lengths(&s, &c.hover, &unmet, figure, skip, 0.0);
+                let tight = affordable_lengths(&s, &c.hover, &unmet, figure, skip, 0.0, most);
                 assert!(
                     matches!(tight, Err(PlanError::Unaffordable { .. })),
                     "{}: {tight:?}",

@@ -1237,7 +1237,17 @@ mod tests {
         // Where no cap binds (at Γ_c = 13) the capped screen has nothing: the uncapped top.
         let none = vec![None; family.len()];
         let starts: Vec<Option<HoverPlan>> = vec![None; family.len()];
-        assert_eq!(refined_at(&family, &screens, &none, &starts, 2), [0, 1, 2]);
+        assert_eq!(
+            refined_at(
+                &SearchOptions::default(),
+                &family,
+                &screens,
+                &none,
+                &starts,
+                2
+            ),
+            [0, 1, 2]
+        );
         // The capped screen ranks 4 and 3 first (0 and 5 beyond `screen_margin` of its least).
         let capped = [
             Some(104.5),
@@ -1249,11 +1259,28 @@ mod tests {
             None,
         ];
         assert_eq!(
-            refined_at(&family, &screens, &capped, &starts, 2),
+            refined_at(
+                &SearchOptions::default(),
+                &family,
+                &screens,
+                &capped,
+                &starts,
+                2
+            ),
             [0, 1, 2, 4, 3]
         );
         // Z = 1 keeps no clustering of two targets.
-        assert!(refined_at(&family, &screens, &capped, &starts, 1).is_empty());
+        assert!(
+            refined_at(
+                &SearchOptions::default(),
+                &family,
+                &screens,
+                &capped,
+                &starts,
+                1
+            )
+            .is_empty()
+        );
     }
 
     #[test]
