@@ -48,6 +48,24 @@ fn a_bad_file_exits_non_zero_with_a_one_line_reason() {
 }
 
 #[test]
+fn a_planner_option_out_of_range_exits_2_naming_the_key_and_its_range() {
+    let (_dir, bad) = scenario_file(
+        "bad.toml",
+        "name = \"bad\"\nstart = [0.0, 0.0]\nend = [1.0, 1.0]\n[targets]\npositions = [[1.0, 1.0]]\n[planner.search]\nscreen_margin = 2.0\n",
+    );
+    let out = sim(&["plan", "--scenario-file", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(
+        err.contains("bad.toml")
+            && err.contains("planner.search.screen_margin")
+            && err.contains("[0, 1]"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_layout_in_1e12_m_is_refused_at_load_with_exit_code_2() {
     // A unit typo: every position in 1e12 m. Refused before any planning (scenarios::bounds),
     // naming the first field out of range.

@@ -158,11 +158,11 @@ fn a_hover_whose_last_slot_cannot_close_is_lengthened_and_the_slots_are_accounte
         let slot = &m.plan.slots[r.plan_slot - 1];
         *per_slot.entry(slot.stage).or_insert(0) += 1;
     }
-    // At most MAX_HOVER_EXTENSION slots more per hover.
+    // At most `max_hover_extension` slots more per hover.
     assert!(
         per_slot
             .values()
-            .all(|&k| k <= planner::mpc::MAX_HOVER_EXTENSION),
+            .all(|&k| k <= s.planner.options.replanner.max_hover_extension),
         "{per_slot:?}"
     );
     // The lengthened hovers sense what they deferred: every target is met, and within p_max.
@@ -171,6 +171,33 @@ fn a_hover_whose_last_slot_cannot_close_is_lengthened_and_the_slots_are_accounte
     // The slots flown beyond the plan cost energy the plan did not have.
     let extra: f64 = inserted.iter().map(|r| r.realized.total()).sum();
     assert!(extra > 0.0);
+}
+
+#[test]
+fn the_scenario_s_replanner_options_bound_the_hovers_lengthening() {
+    // The fade of the test above, with `[planner.replanner] max_hover_extension = 1`: the loop
+    // lengthens each hover by at most one slot, where the default lengthens one by more.
+    let s = wave3_with_fading(ChannelState::Estimated, -200.0);
+    let m = planner::plan(&s).unwrap();
+    let faded = |_: usize| Complex64::new(10f64.powf(-3.5 / 20.0), 0.0);
+    let most_per_hover = |s: &models::Scenario| {
+        let (records, _) = simulate(s, &m.plan, &RunOptions::default(), Some(&faded));
+        let mut per_hover = std::collections::BTreeMap::new();
+        for r in records.iter().filter(|r| r.inserted) {
+            *per_hover
+                .entry(m.plan.slots[r.plan_slot - 1].stage)
+                .or_insert(0) += 1;
+        }
+        per_hover.values().copied().max().unwrap_or(0)
+    };
+    assert!(
+        most_per_hover(&s) > 1,
+        "the default lengthens a hover by more"
+    );
+    let mut once = s.clone();
+    once.planner.options.replanner.max_hover_extension = 1;
+    once.validate().unwrap();
+    assert_eq!(most_per_hover(&once), 1);
 }
 
 #[test]
