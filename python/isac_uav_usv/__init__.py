@@ -129,7 +129,9 @@ def plan(
     ``"sequential-access"``, ``"leader-follower"``) and verifies the plan.
 
     ``options`` sets keys of the scenario's ``[planner]`` table (the README's scenario keys),
-    checked as in a file."""
+    checked as in a file: the planner's tuned numbers are its sub-tables, for example
+    ``options={"search": {"screen_margin": 0.05}}`` (a sub-table given replaces the scenario's
+    whole)."""
     s = load_scenario(scenario)
     if options:
         s = _scenario_with_planner(s, **dict(options))

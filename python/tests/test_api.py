@@ -147,6 +147,8 @@ def test_bad_overrides_and_options_are_value_errors():
         s.with_params(gamma_c=-1.0)
     with pytest.raises(ValueError, match="hover_power_headroom"):
         iu.plan(s, options={"hover_power_headroom": 5.0})
+    with pytest.raises(ValueError, match=r"planner\.search\.screen_margin"):
+        iu.plan(s, options={"search": {"screen_margin": 1.5}})
     with pytest.raises(ValueError, match="method"):
         iu.plan(s, method="fastest")
     with pytest.raises(ValueError, match="runs"):
