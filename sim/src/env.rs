@@ -43,13 +43,13 @@
 //! ```
 
 use crate::link::{LinkProcess, LinkSlot};
+use crate::run::{account_slot, beams_for_prediction};
 use crate::world::{State, World, WorldOptions};
 use models::array::power;
 use models::channel::{at_altitude, comm_channel};
 use models::fading::noise_scaled_params;
 use models::signal::{flying_snr, hovering_comm_sinr, mrt_beam, rate, sensing_sinr_mrc};
 use models::uav_power::uav_propulsion_power;
-use models::usv_energy::usv_slot_energy;
 use models::{CVector, CurrentField, Scenario, TrueCurrent};
 use nalgebra::Vector2;
 use num_complex::Complex64;
@@ -566,17 +566,10 @@ impl Env {
         };
         let reference = reference.map(|(mut c, n, mode)| {
             // As the loop does: beams for where the vehicles will be, by the model current.
-            let pred = self
-                .world
-                .predict(&s.current, c.uav_velocity, c.usv_velocity);
-            if (pred.uav - c.uav_target).norm() > crate::run::PREDICTION_TOLERANCE
-                || (pred.usv - c.usv_target).norm() > crate::run::PREDICTION_TOLERANCE
-            {
-                let (sensed, belief) = (self.sensed.clone(), self.fade.belief);
-                self.reference.with_dependent_mut(|_, mpc| {
-                    mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed, &belief)
-                });
-            }
+            let (world, sensed, belief) = (&self.world, &self.sensed, &self.fade.belief);
+            self.reference.with_dependent_mut(|o, mpc| {
+                beams_for_prediction(world, &o.scenario, mpc, n, &mut c, sensed, belief)
+            });
             (c, mode)
         });
         let sensing = match &reference {
@@ -651,20 +644,8 @@ impl Env {
             self.sensed[*k] += sensing_sinr_mrc(p, &q3, &s.targets[*k], beam, &others);
         }
         let radiated = power(&w) + v.iter().map(|(_, b)| power(b)).sum::<f64>();
-        let uav_speed = (now.uav - prev.uav).norm() / p.slot;
-        let usv_speed = (now.usv - prev.usv).norm() / p.slot;
-        let energy = EnergySplit {
-            uav_propulsion: p.slot * uav_propulsion_power(p, uav_speed),
-            uav_radio: p.slot * radiated,
-            usv: usv_slot_energy(p, &self.truth, &prev.usv, &now.usv, (t - 1) as f64 * p.slot),
-        };
-        let clearance = s
-            .obstacles
-            .iter()
-            .map(|o| o.clearance(&now.usv))
-            .fold(f64::INFINITY, f64::min);
-        let tol = 1e-4;
-        let rate_ok = r >= p.gamma_c * (1.0 - 1e-6);
+        let account = account_slot(&s, &self.truth, &prev, &now, t, radiated, r);
+        let (energy, clearance, rate_ok) = (account.realized, account.clearance, account.rate_ok);
         let short = self
             .sensed
             .iter()
@@ -707,9 +688,8 @@ impl Env {
             energy_j: energy,
             rate: r,
             rate_ok,
-            power_ok: radiated <= p.p_max * (1.0 + 1e-6),
-            speed_ok: uav_speed <= p.v_uav_max * (1.0 + tol)
-                && usv_speed <= p.v_usv_max * (1.0 + tol),
+            power_ok: account.power_ok,
+            speed_ok: account.speed_ok,
             clearance,
             contact: physics.contact,
             targets_short: short,

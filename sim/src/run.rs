@@ -8,7 +8,8 @@
 //! channel state gives it.
 
 use crate::link::LinkProcess;
-use crate::world::{World, WorldOptions};
+use crate::world::{State, World, WorldOptions};
+use models::LinkBelief;
 use models::array::power;
 use models::channel::{at_altitude, comm_channel};
 use models::rng::mix;
@@ -18,7 +19,7 @@ use models::usv_energy::usv_slot_energy;
 use models::{CVector, CurrentField, Scenario};
 use nalgebra::Vector2;
 use num_complex::Complex64;
-use planner::mpc::{LinkDesign, Mpc, MpcOptions, MpcStatus};
+use planner::mpc::{Command, LinkDesign, Mpc, MpcOptions, MpcStatus};
 use planner::plan::{EnergyKj, EnergySplit, Mode, Plan};
 use serde::Serialize;
 use std::time::Instant;
@@ -354,12 +355,7 @@ pub fn simulate(
             // Beams for where the vehicles will actually be: predict the slot with the model
             // current and re-design if the prediction misses the command's targets.
             let clock = std::time::Instant::now();
-            let pred = world.predict(&scenario.current, c.uav_velocity, c.usv_velocity);
-            if (pred.uav - c.uav_target).norm() > PREDICTION_TOLERANCE
-                || (pred.usv - c.usv_target).norm() > PREDICTION_TOLERANCE
-            {
-                mpc.redesign_beams(n, &mut c, pred.uav, pred.usv, &sensed, &fade.belief);
-            }
+            beams_for_prediction(&world, scenario, &mut mpc, n, &mut c, &sensed, &fade.belief);
             c.solve_ms += clock.elapsed().as_secs_f64() * 1e3;
             c
         } else {
@@ -396,19 +392,15 @@ pub fn simulate(
         }
         let comm_power = power(&cmd.w);
         let sensing_power: f64 = beams.iter().map(|b| power(b)).sum();
-        let uav_speed = (now.uav - prev.uav).norm() / p.slot;
-        let usv_speed = (now.usv - prev.usv).norm() / p.slot;
-        let realized = EnergySplit {
-            uav_propulsion: p.slot * uav_propulsion_power(p, uav_speed),
-            uav_radio: p.slot * (comm_power + sensing_power),
-            usv: usv_slot_energy(p, &truth, &prev.usv, &now.usv, (t - 1) as f64 * p.slot),
-        };
-        let clearance = scenario
-            .obstacles
-            .iter()
-            .map(|o| o.clearance(&now.usv))
-            .fold(f64::INFINITY, f64::min);
-        let tol = 1e-4;
+        let account = account_slot(
+            scenario,
+            &truth,
+            &prev,
+            &now,
+            t,
+            comm_power + sensing_power,
+            r,
+        );
         records.push(SlotRecord {
             n: t,
             plan_slot: n,
@@ -421,23 +413,22 @@ pub fn simulate(
             realized_usv: now.usv,
             commanded_uav: cmd.uav_target,
             commanded_usv: cmd.usv_target,
-            uav_speed,
-            usv_speed,
+            uav_speed: account.uav_speed,
+            usv_speed: account.usv_speed,
             // A slot the loop inserted into a hover was not planned.
             planned: if inserted {
                 EnergySplit::default()
             } else {
                 slot.energy_j
             },
-            realized,
+            realized: account.realized,
             comm_power,
             sensing_power,
             rate: r,
             sensing,
-            rate_ok: r >= p.gamma_c * (1.0 - 1e-6),
-            power_ok: comm_power + sensing_power <= p.p_max * (1.0 + 1e-6),
-            speed_ok: uav_speed <= p.v_uav_max * (1.0 + tol)
-                && usv_speed <= p.v_usv_max * (1.0 + tol),
+            rate_ok: account.rate_ok,
+            power_ok: account.power_ok,
+            speed_ok: account.speed_ok,
             fading_gain: fade.iota.norm_sqr(),
             design_gain: cmd.link.design_gain,
             margin_db: cmd.link.margin_db,
@@ -446,7 +437,7 @@ pub fn simulate(
             sensing_kept: cmd.link.sensing_kept,
             link_lost: cmd.link.link_lost,
             closed_in: cmd.link.closed_in,
-            clearance,
+            clearance: account.clearance,
             contact: physics.contact,
             saturated: physics.usv_saturated,
             replan: match &cmd.status {
@@ -468,6 +459,79 @@ pub fn simulate(
         t_loop,
     );
     (records, summary)
+}
+
+/// The loop's beams for where the vehicles will actually be: the slot is predicted with the
+/// model current, and the command's beams are re-designed for the prediction when it misses the
+/// command's targets by more than [`PREDICTION_TOLERANCE`].
+pub(crate) fn beams_for_prediction(
+    world: &World,
+    scenario: &Scenario,
+    mpc: &mut Mpc<'_>,
+    n: usize,
+    c: &mut Command,
+    sensed: &[f64],
+    belief: &LinkBelief,
+) {
+    let pred = world.predict(&scenario.current, c.uav_velocity, c.usv_velocity);
+    if (pred.uav - c.uav_target).norm() > PREDICTION_TOLERANCE
+        || (pred.usv - c.usv_target).norm() > PREDICTION_TOLERANCE
+    {
+        mpc.redesign_beams(n, c, pred.uav, pred.usv, sensed, belief);
+    }
+}
+
+/// A slot's realized energy and whether it kept its limits: what the loop and the learning
+/// environment ([`crate::env`]) both report of a slot.
+pub(crate) struct SlotAccount {
+    /// Realized energy (J), the USV's with the true current.
+    pub realized: EnergySplit,
+    /// Realized UAV speed (m/s).
+    pub uav_speed: f64,
+    /// Realized USV speed (m/s).
+    pub usv_speed: f64,
+    /// Least obstacle clearance of the USV (m).
+    pub clearance: f64,
+    /// Rate at least Γ_c.
+    pub rate_ok: bool,
+    /// Radiated power within `p_max`.
+    pub power_ok: bool,
+    /// Both speeds within their limits.
+    pub speed_ok: bool,
+}
+
+/// Accounts slot `t` (1-based), flown from `prev` to `now` through `truth` with `radiated` W
+/// at rate `rate`.
+pub(crate) fn account_slot(
+    scenario: &Scenario,
+    truth: &dyn CurrentField,
+    prev: &State,
+    now: &State,
+    t: usize,
+    radiated: f64,
+    rate: f64,
+) -> SlotAccount {
+    let p = &scenario.params;
+    let uav_speed = (now.uav - prev.uav).norm() / p.slot;
+    let usv_speed = (now.usv - prev.usv).norm() / p.slot;
+    let tol = 1e-4;
+    SlotAccount {
+        realized: EnergySplit {
+            uav_propulsion: p.slot * uav_propulsion_power(p, uav_speed),
+            uav_radio: p.slot * radiated,
+            usv: usv_slot_energy(p, truth, &prev.usv, &now.usv, (t - 1) as f64 * p.slot),
+        },
+        uav_speed,
+        usv_speed,
+        clearance: scenario
+            .obstacles
+            .iter()
+            .map(|o| o.clearance(&now.usv))
+            .fold(f64::INFINITY, f64::min),
+        rate_ok: rate >= p.gamma_c * (1.0 - 1e-6),
+        power_ok: radiated <= p.p_max * (1.0 + 1e-6),
+        speed_ok: uav_speed <= p.v_uav_max * (1.0 + tol) && usv_speed <= p.v_usv_max * (1.0 + tol),
+    }
 }
 
 fn summarize(
