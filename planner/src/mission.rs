@@ -541,10 +541,10 @@ fn p5_meets(
 /// until P5 meets the budget; each slot at hover power adds to the candidate's figure, so
 /// only the rungs that keep the figure below `skip_j` are affordable: the complete plan's
 /// energy or figure, below which alone a candidate with such a hover is planned
-/// ([`PlanError::Unpromising`]). Here each such hover (the hovers in parallel) is
-/// solved by P5 at the planned length and, where that misses, at the longest affordable rung:
-/// where that misses too, the candidate is skipped ([`PlanError::Unaffordable`]) without
-/// planning the stages before that hover (a longer hover spreads the sensing over more slots,
+/// ([`PlanError::Unpromising`]). Here each such hover, in the plan's order, is solved by P5
+/// at the planned length and, where that misses, at the longest affordable rung: where that
+/// misses too, the candidate is skipped ([`PlanError::Unaffordable`]) without solving the
+/// hovers after it or planning the stages before it (a longer hover spreads the sensing over more slots,
 /// so P5 meets the budget at a shorter rung only where it meets it at the planned length too,
 /// which it is tried at: measured on horizontal layout 2, where one hover P5 meets at 0 and 4
 /// extra slots but not at 1 or 2). Otherwise the ladder is climbed from the planned length,
@@ -575,36 +575,29 @@ fn affordable_lengths(
     }
     let params = hover_params(scenario);
     let starts = hover_start_times(scenario, hover);
-    let climbed: Vec<Result<usize, usize>> = unmet
-        .par_iter()
-        .with_max_len(1)
-        .map(|&e| {
-            let meets = |extra: usize| p5_meets(scenario, &params, hover, &starts, e, extra);
-            let longest = *rungs.last().expect("the planned length");
-            if meets(0) {
-                Ok(0)
-            } else if longest == 0 || !meets(longest) {
-                Err(longest)
-            } else {
-                let found = rungs[1..rungs.len() - 1]
-                    .iter()
-                    .copied()
-                    .find(|&k| meets(k));
-                Ok(found.unwrap_or(longest))
-            }
-        })
-        .collect();
     let skipped = |stage: usize, extra: usize| PlanError::Unaffordable {
         stage,
         extra,
         figure_kj: (figure_j + extra as f64 * per_slot) / 1e3,
         cap_kj: cap_j / 1e3,
     };
+    // In the plan's order, stopping at the first hover that misses: that one is the reason
+    // either way, and the hovers after it would be solved for nothing (the candidates are
+    // planned in parallel, so the hovers of one need not be).
     let mut found = Vec::with_capacity(unmet.len());
-    for (&e, r) in unmet.iter().zip(&climbed) {
-        match *r {
-            Ok(extra) => found.push(extra),
-            Err(extra) => return Err(skipped(e, extra)),
+    for &e in unmet {
+        let meets = |extra: usize| p5_meets(scenario, &params, hover, &starts, e, extra);
+        let longest = *rungs.last().expect("the planned length");
+        if meets(0) {
+            found.push(0);
+        } else if longest == 0 || !meets(longest) {
+            return Err(skipped(e, longest));
+        } else {
+            let rung = rungs[1..rungs.len() - 1]
+                .iter()
+                .copied()
+                .find(|&k| meets(k));
+            found.push(rung.unwrap_or(longest));
         }
     }
     let total: usize = found.iter().sum();
