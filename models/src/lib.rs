@@ -2,7 +2,7 @@
 //! of `docs/model.md`: parameters, the array response, communication and sensing channels, SNR
 //! and rate in flying and hovering mode, the distance thresholds `D_c` and `D_s`, UAV and USV
 //! power and energy, the water current, obstacles, the link's small-scale fading and what the
-//! replanner knows of it, and the [`Scenario`] type.
+//! replanner knows of it, the faults a simulation may inject, and the [`Scenario`] type.
 //!
 //! Nothing here calls a solver. The planner, the verifier and the simulator all evaluate the
 //! model through these functions, so that they agree by construction.
@@ -29,6 +29,7 @@ pub mod array;
 pub mod channel;
 pub mod current;
 pub mod fading;
+pub mod faults;
 pub mod marcum;
 pub mod obstacle;
 pub mod params;
@@ -43,6 +44,7 @@ pub mod usv_energy;
 pub use array::CVector;
 pub use current::{Current, CurrentField, TrueCurrent, Truth};
 pub use fading::{ChannelState, LinkBelief, LinkModel, RicianFading};
+pub use faults::{Faults, Vehicle};
 pub use obstacle::Obstacle;
 pub use params::{ArrayGeometry, ParamError, Params};
 pub use planner_options::{

@@ -1,6 +1,7 @@
 //! The [`Scenario`]: everything the planner and the simulator need to know about one mission.
 
 use crate::current::{Current, TrueCurrent, Truth};
+use crate::faults::Faults;
 use crate::obstacle::Obstacle;
 use crate::params::{ParamError, Params};
 use crate::planner_options::{MissionOptions, PlannerOptions, ReplannerOptions, SearchOptions};
@@ -34,6 +35,10 @@ pub struct Scenario {
     /// Choices of the planner beyond the paper's method (the `[planner]` table).
     #[serde(default)]
     pub planner: PlannerChoices,
+    /// Hard faults the simulator injects (the `[faults]` table; none by default). The planner
+    /// ignores them.
+    #[serde(default, skip_serializing_if = "Faults::is_none")]
+    pub faults: Faults,
 }
 
 /// Choices of the planner beyond the paper's method (a scenario's `[planner]` table). The
@@ -156,6 +161,9 @@ impl PlannerChoices {
 /// A scenario that is well-formed but cannot describe a mission.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ScenarioError {
+    /// A fault of the `[faults]` table is out of range (the message names the key).
+    #[error("{0}")]
+    Faults(String),
     /// A parameter is out of range.
     #[error("params.{0}")]
     Param(#[from] ParamError),
@@ -314,6 +322,7 @@ impl Scenario {
             return Err(ScenarioError::NoTargets);
         }
         self.truth.validate().map_err(ScenarioError::Truth)?;
+        self.faults.validate().map_err(ScenarioError::Faults)?;
         self.planner.validate()?;
         let h = self.params.altitude;
         let ds = sensing_distance_for(&self.params, 1);

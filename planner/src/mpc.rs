@@ -381,6 +381,25 @@ impl<'a> Mpc<'a> {
         }
     }
 
+    /// Keeps the USV's set-points `margin` m beyond the obstacles' safety circles from now on
+    /// (the options' `obstacle_margin` at [`Mpc::new`]): the simulator widens it while a
+    /// vehicle is dead-reckoned.
+    pub fn set_obstacle_margin(&mut self, margin: f64) {
+        if margin == self.options.obstacle_margin {
+            return;
+        }
+        self.options.obstacle_margin = margin;
+        self.obstacles = self
+            .scenario
+            .obstacles
+            .iter()
+            .map(|o| models::Obstacle {
+                radius: o.radius + margin,
+                ..*o
+            })
+            .collect();
+    }
+
     /// Records that the simulator flies plan slot `n`, a hover slot whose command
     /// [extends the hover](LinkDesign::extends_hover), once more: the mission's clock (for the
     /// current's predictions) runs a slot further behind the plan's.

@@ -88,6 +88,8 @@ struct RawScenario {
     monte_carlo: crate::monte_carlo::MonteCarloSpec,
     #[serde(default)]
     planner: models::PlannerChoices,
+    #[serde(default)]
+    faults: models::Faults,
 }
 
 fn still_water() -> Current {
@@ -374,6 +376,7 @@ fn build(raw: RawScenario, file: &str) -> Result<Definition, LoadError> {
         current: raw.current,
         truth: raw.truth,
         planner: raw.planner,
+        faults: raw.faults,
     };
     scenario.validate().map_err(|e| invalid(e.to_string()))?;
     crate::bounds::check(&scenario).map_err(invalid)?;

@@ -38,4 +38,4 @@ pub use builtin::{all_builtin, builtin, builtin_names};
 pub use error::LoadError;
 pub use file::{Definition, load_dir, load_file, load_str};
 pub use layout::TargetLayout;
-pub use monte_carlo::MonteCarloSpec;
+pub use monte_carlo::{FaultKind, FaultRanges, MonteCarloSpec};

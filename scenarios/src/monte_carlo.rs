@@ -41,6 +41,174 @@ pub struct MonteCarloSpec {
     pub outage_probability: f64,
     /// Lowest USV thrust limit as a fraction of nominal, ~ U(f, 1).
     pub thrust_fraction_min: f64,
+    /// Hard faults drawn per run (`[monte_carlo.faults]`); none by default.
+    pub faults: FaultRanges,
+}
+
+/// The faults of a Monte Carlo study (`[monte_carlo.faults]`, `docs/model.md` §28): each is
+/// off when its key is absent; when and where it strikes is drawn per run from the run's
+/// seed, over the slots of the run's plan.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FaultRanges {
+    /// USV thrust limit after a thrust loss, fraction of nominal (on top of
+    /// `thrust_fraction_min`'s draw), from a slot drawn uniformly in the middle 80% of the
+    /// plan's slots.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust_fraction: Option<f64>,
+    /// Slots without a position fix, for the UAV or the USV (drawn, even odds), from a slot
+    /// drawn as the thrust loss's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropout_slots: Option<usize>,
+    /// Extra path loss (dB) of a link blockage that starts in one of the plan's hover slots
+    /// (drawn uniformly among them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blockage_db: Option<f64>,
+    /// Length of the blockage (slots); 5 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blockage_slots: Option<usize>,
+    /// UAV battery capacity above the plan's UAV energy, as a fraction of it (0.1: a battery
+    /// 10% above the plan).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_margin: Option<f64>,
+    /// The battery's reserve as a fraction of the plan's UAV energy; 0.02 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_reserve: Option<f64>,
+}
+
+/// Blockage length (slots) when `blockage_slots` is absent.
+pub const DEFAULT_BLOCKAGE_SLOTS: usize = 5;
+/// Battery reserve (fraction of the plan's UAV energy) when `battery_reserve` is absent.
+pub const DEFAULT_BATTERY_RESERVE: f64 = 0.02;
+
+/// A named fault at a severity: what `sim monte-carlo --fault KIND --severity S` draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FaultKind {
+    /// Thrust to `0.5^s` of nominal.
+    Thrust,
+    /// One vehicle's fix lost for `10 s` slots.
+    Dropout,
+    /// `15 s` dB for `5 s` slots during a hover.
+    Blockage,
+    /// A battery `10/s` % above the plan's UAV energy, 2% of it in reserve.
+    Battery,
+}
+
+impl FaultKind {
+    /// Every kind, in the README's order.
+    pub const ALL: [FaultKind; 4] = [
+        FaultKind::Thrust,
+        FaultKind::Dropout,
+        FaultKind::Blockage,
+        FaultKind::Battery,
+    ];
+
+    /// `thrust`, `dropout`, `blockage` or `battery`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FaultKind::Thrust => "thrust",
+            FaultKind::Dropout => "dropout",
+            FaultKind::Blockage => "blockage",
+            FaultKind::Battery => "battery",
+        }
+    }
+
+    /// The kind named `name`.
+    pub fn parse(name: &str) -> Result<FaultKind, String> {
+        FaultKind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                format!("fault `{name}`: must be one of thrust, dropout, blockage, battery")
+            })
+    }
+
+    /// The ranges of this fault alone at severity `s` (1: the moderate severity of the README's
+    /// table; 2: twice as severe).
+    pub fn at(self, s: f64) -> FaultRanges {
+        let none = FaultRanges::default();
+        match self {
+            FaultKind::Thrust => FaultRanges {
+                thrust_fraction: Some(0.5f64.powf(s)),
+                ..none
+            },
+            FaultKind::Dropout => FaultRanges {
+                dropout_slots: Some((10.0 * s).round().max(1.0) as usize),
+                ..none
+            },
+            FaultKind::Blockage => FaultRanges {
+                blockage_db: Some(15.0 * s),
+                blockage_slots: Some((5.0 * s).round().max(1.0) as usize),
+                ..none
+            },
+            FaultKind::Battery => FaultRanges {
+                battery_margin: Some(0.1 / s),
+                battery_reserve: Some(DEFAULT_BATTERY_RESERVE),
+                ..none
+            },
+        }
+    }
+}
+
+impl FaultRanges {
+    /// Whether no fault is drawn.
+    pub fn is_none(&self) -> bool {
+        *self == FaultRanges::default()
+    }
+
+    /// Checks the ranges; the message names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let key = |k: &str| format!("monte_carlo.faults.{k}");
+        if let Some(f) = self.thrust_fraction
+            && !(f.is_finite() && f > 0.0 && f <= 1.0)
+        {
+            return Err(format!(
+                "{} = {f}: must be a fraction of nominal in (0, 1]",
+                key("thrust_fraction")
+            ));
+        }
+        let max = models::faults::MAX_FAULT_SLOTS;
+        for (k, v) in [
+            ("dropout_slots", self.dropout_slots),
+            ("blockage_slots", self.blockage_slots),
+        ] {
+            if let Some(v) = v
+                && !(1..=max).contains(&v)
+            {
+                return Err(format!(
+                    "{} = {v}: must be a number of slots in [1, {max}]",
+                    key(k)
+                ));
+            }
+        }
+        if let Some(db) = self.blockage_db
+            && !(db.is_finite() && db > 0.0 && db <= 60.0)
+        {
+            return Err(format!(
+                "{} = {db}: must be a loss in dB in (0, 60]",
+                key("blockage_db")
+            ));
+        }
+        if let Some(m) = self.battery_margin
+            && !(m.is_finite() && m > -0.5 && m <= 10.0)
+        {
+            return Err(format!(
+                "{} = {m}: must be a fraction of the plan's UAV energy in (-0.5, 10]",
+                key("battery_margin")
+            ));
+        }
+        if let Some(r) = self.battery_reserve {
+            let margin = self.battery_margin.unwrap_or(0.0);
+            if !(r.is_finite() && r >= 0.0 && r < 1.0 + margin) {
+                return Err(format!(
+                    "{} = {r}: must be a fraction of the plan's UAV energy in [0, 1 + battery_margin)",
+                    key("battery_reserve")
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for MonteCarloSpec {
@@ -60,6 +228,7 @@ impl Default for MonteCarloSpec {
             csi_nmse_db: DEFAULT_CSI_NMSE_DB,
             outage_probability: DEFAULT_OUTAGE_PROBABILITY,
             thrust_fraction_min: 0.8,
+            faults: FaultRanges::default(),
         }
     }
 }
@@ -95,6 +264,7 @@ impl MonteCarloSpec {
                 return Err(format!("monte_carlo.{f} = {v}: must be in [{lo}, {hi}]"));
             }
         }
+        self.faults.validate()?;
         validate_link(
             "monte_carlo",
             self.rician_k_db,

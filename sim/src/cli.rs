@@ -86,6 +86,26 @@ pub struct MonteCarloArgs {
     /// Run only every N-th run starting at I (`I/N`, 0 <= I < N), for job arrays.
     #[arg(long, value_name = "I/N", value_parser = parse_shard)]
     pub shard: Option<(usize, usize)>,
+    /// Draw this fault in every run, alone (replaces the scenario's `[monte_carlo.faults]`):
+    /// `thrust` (to 0.5^S of nominal at a random slot), `dropout` (one vehicle's fix lost for
+    /// 10 S slots), `blockage` (15 S dB for 5 S slots during a hover), `battery` (10/S % above
+    /// the plan's UAV energy, 2% of it in reserve), S the `--severity`.
+    #[arg(long, value_name = "KIND", value_parser = parse_fault)]
+    pub fault: Option<scenarios::FaultKind>,
+    /// Severity S of `--fault` (1: the README's moderate row, 2: twice as severe).
+    #[arg(long, value_name = "S", default_value_t = 1.0, requires = "fault", value_parser = parse_severity)]
+    pub severity: f64,
+}
+
+fn parse_fault(s: &str) -> Result<scenarios::FaultKind, String> {
+    scenarios::FaultKind::parse(s)
+}
+
+fn parse_severity(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && (0.1..=10.0).contains(&v) => Ok(v),
+        _ => Err(format!("`{s}`: must be a number in [0.1, 10]")),
+    }
 }
 
 /// Arguments of `sweep`.

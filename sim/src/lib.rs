@@ -44,9 +44,11 @@
 //! it (`--no-default-features`, a much shorter first build), everything else is the same and
 //! [`job::run_scenario`] notes once that it skipped the recording ([`NO_RECORDING`]).
 
+pub mod buffer;
 pub mod compare;
 mod csv_cells;
 pub mod env;
+pub mod faults;
 pub mod findings;
 pub mod job;
 pub(crate) mod link;

@@ -60,17 +60,32 @@ impl LinkProcess {
     /// Slot `n`: draws the coefficient (or takes `forced`, for tests that need a given fade),
     /// observes this slot's pilot, and returns what the channel state lets the replanner know.
     pub fn slot(&mut self, n: usize, forced: Option<Complex64>) -> LinkSlot {
+        self.slot_blocked(n, forced, 0.0)
+    }
+
+    /// [`LinkProcess::slot`] with `loss_db` more path loss (a blockage, [`models::Faults`]):
+    /// the coefficient is scaled by `10^(−loss_db/20)` before the pilot observes it, so the
+    /// replanner learns the loss as it learns a fade (without fading, the pilot sees it
+    /// exactly).
+    pub fn slot_blocked(&mut self, n: usize, forced: Option<Complex64>, loss_db: f64) -> LinkSlot {
+        let scale = if loss_db > 0.0 {
+            10f64.powf(-loss_db / 20.0)
+        } else {
+            1.0
+        };
         let Some(m) = self.model else {
-            let iota = forced.unwrap_or(Complex64::new(1.0, 0.0));
-            return LinkSlot {
-                iota,
-                belief: LinkBelief::unit(),
+            let iota = forced.unwrap_or(Complex64::new(1.0, 0.0)) * scale;
+            let belief = if loss_db > 0.0 {
+                LinkBelief::known(iota)
+            } else {
+                LinkBelief::unit()
             };
+            return LinkSlot { iota, belief };
         };
         let f = m.fading;
         let s = f.step(self.scattered, complex_normal(self.seed, n));
         self.scattered = Some(s);
-        let iota = forced.unwrap_or_else(|| f.coefficient(s));
+        let iota = forced.unwrap_or_else(|| f.coefficient(s)) * scale;
         let pilot = iota + complex_normal(self.seed ^ PILOT_SEED, n) * m.pilot_nmse.sqrt();
         let estimate = f.estimate(pilot, m.pilot_nmse);
         let belief = match m.state {

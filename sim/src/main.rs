@@ -92,6 +92,24 @@ fn monte_carlo(args: &cli::MonteCarloArgs) -> ExitCode {
             s.targets_short.mean,
             s.collisions.mean
         );
+        println!(
+            "runs with no target short {:.1}%, with all data delivered {:.1}%, missions completed {:.1}%, with a collision {}",
+            100.0 * s.no_target_short_rate,
+            100.0 * s.all_data_delivered_rate,
+            100.0 * s.missions_completed_rate,
+            s.collision_runs
+        );
+        if !s.first_broken.is_empty() {
+            let list: Vec<String> = s
+                .first_broken
+                .iter()
+                .map(|(k, n)| format!("{k} {n}"))
+                .collect();
+            println!(
+                "first constraint broken after the fault (runs): {}",
+                list.join(", ")
+            );
+        }
         let l = &s.link;
         println!(
             "link: channel state {}, eps {:.0e}: per-slot outage rate {:.4}%; fading margin mean {:.2} dB (p95 of runs {:.2}); p_max bound in {:.2} slots per run (outage relaxed in {:.2}); hovers lengthened by {:.2} slots per run; the UAV closed in on the USV in {:.2}",
@@ -150,10 +168,19 @@ fn monte_carlo(args: &cli::MonteCarloArgs) -> ExitCode {
             Err(e) => fail(EXIT_BAD_INPUT, &e.to_string()),
         };
     }
-    let def = match args.scenario.load() {
+    let mut def = match args.scenario.load() {
         Ok(d) => d,
         Err(e) => return fail(EXIT_BAD_INPUT, &e.to_string()),
     };
+    if let Some(kind) = args.fault {
+        def.monte_carlo.faults = kind.at(args.severity);
+        if let Err(e) = def.monte_carlo.validate() {
+            return fail(
+                EXIT_BAD_INPUT,
+                &format!("--fault {} --severity {}: {e}", kind.name(), args.severity),
+            );
+        }
+    }
     let out = args
         .scenario
         .out

@@ -7,6 +7,11 @@
 //! coefficient (the crate's `link` module); the replanner is told only what the scenario's
 //! channel state gives it.
 
+use crate::buffer::{DataBuffer, DataReport};
+use crate::faults::{
+    AtSlot, BatteryMonitor, DEAD_RECKONING_SIGMAS, DeadReckoning, FaultReport, SlotFlags,
+    first_broken, skip_hovers,
+};
 use crate::link::LinkProcess;
 use crate::world::{State, World, WorldOptions};
 use models::LinkBelief;
@@ -16,7 +21,7 @@ use models::rng::mix;
 use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
 use models::uav_power::uav_propulsion_power;
 use models::usv_energy::usv_slot_energy;
-use models::{CVector, CurrentField, Scenario};
+use models::{CVector, CurrentField, Scenario, Vehicle};
 use nalgebra::Vector2;
 use num_complex::Complex64;
 use planner::mpc::{Command, LinkDesign, Mpc, MpcOptions, MpcStatus};
@@ -41,6 +46,13 @@ pub struct RunOptions {
     pub measurement_noise: f64,
     /// Seed of the measurement noise.
     pub noise_seed: u64,
+    /// Growth (m/s) of the dead-reckoning error's standard deviation while a vehicle has no
+    /// position fix (`[faults] dropout`): the USV's obstacle margin widens by
+    /// [`crate::faults::DEAD_RECKONING_SIGMAS`] times it per second without a fix.
+    pub dead_reckoning_drift: f64,
+    /// Most slots the loop spends at the end point sending the data still in the buffer
+    /// (the crate's `buffer` module).
+    pub max_drain_slots: usize,
 }
 
 impl Default for RunOptions {
@@ -51,6 +63,8 @@ impl Default for RunOptions {
             mpc: MpcOptions::default(),
             measurement_noise: 0.0,
             noise_seed: 0,
+            dead_reckoning_drift: 0.2,
+            max_drain_slots: 20,
         }
     }
 }
@@ -152,6 +166,18 @@ pub struct SlotRecord {
     /// Replan wall time (ms); not written to `slots.csv`, which stays deterministic.
     #[serde(skip)]
     pub solve_ms: f64,
+    /// Sensed data the slot delivered, old and new (bit/Hz; the crate's `buffer` module).
+    pub delivered: f64,
+    /// Sensed data waiting after the slot (bit/Hz).
+    pub backlog: f64,
+    /// A slot at the end point after the plan, sending the buffer's data.
+    pub drain: bool,
+    /// Which vehicle had no position fix (`uav`, `usv`; empty with both fixed).
+    pub no_fix: &'static str,
+    /// A link blockage's extra loss in the slot (dB; 0 without one).
+    pub blockage_db: f64,
+    /// The USV's thrust limit as a fraction of nominal under a thrust loss (1 without one).
+    pub thrust_fraction: f64,
 }
 
 /// Statistics of the replan times (ms).
@@ -255,6 +281,14 @@ pub struct RunSummary {
     pub link: LinkReport,
     /// The true current differs from the model.
     pub truth: models::Truth,
+    /// The sensed data on the link: produced, delivered, the buffer's largest backlog and
+    /// longest delay.
+    pub data: DataReport,
+    /// The loop flew to the end (the battery, if any, did not run flat).
+    pub mission_completed: bool,
+    /// The faults, when the scenario has any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub faults: Option<FaultReport>,
 }
 
 /// The link's fading in a run, and what the outage-bounded beams did about it.
@@ -304,7 +338,8 @@ pub struct LinkReport {
 pub type Fading = dyn Fn(usize) -> Complex64;
 
 /// Flies `plan` through the physics world with the scenario's true current and link fading
-/// (`[truth]`; `fading` overrides the coefficients).
+/// (`[truth]`; `fading` overrides the coefficients) and its faults (`[faults]`, the crate's
+/// `faults` module), carrying the sensed data over the link (the crate's `buffer` module).
 pub fn simulate(
     scenario: &Scenario,
     plan: &Plan,
@@ -314,6 +349,7 @@ pub fn simulate(
     let t_loop = Instant::now();
     let p = &scenario.params;
     let truth = scenario.true_current();
+    let faults = scenario.faults;
     let mut world = World::new(scenario, options.world);
     let mpc_options = MpcOptions {
         obstacle_margin: options
@@ -322,21 +358,39 @@ pub fn simulate(
             .max(OBSTACLE_NOISE_SIGMAS * options.measurement_noise),
         ..options.mpc
     };
+    let base_margin = mpc_options.obstacle_margin;
     let mut mpc = Mpc::new(scenario, plan, mpc_options);
     let mut sensed = vec![0.0; scenario.targets.len()];
     let mut records = Vec::with_capacity(plan.slots.len());
     let mut prev = world.state();
     let mut link = LinkProcess::new(scenario);
+    let mut buffer = DataBuffer::default();
+    let mut battery = BatteryMonitor::of(&faults);
+    let mut reckoned = [DeadReckoning::starting_at(scenario.start); 2];
+    let mut reckoning_error: f64 = 0.0;
+    let mut depleted = false;
     // The plan's slots in order; a hover slot whose command lengthens the hover is flown again
     // (the mission then runs a slot behind the plan: `t` counts the slots flown).
     let mut i = 0;
-    while let Some(slot) = plan.slots.get(i) {
-        let n = slot.n;
+    loop {
         let t = records.len() + 1;
+        if let Some(b) = battery.as_mut()
+            && b.ends_hovers(plan, i, t)
+        {
+            i = skip_hovers(plan, i);
+        }
+        let Some(slot) = plan.slots.get(i) else {
+            break;
+        };
+        let n = slot.n;
         let inserted = records
             .last()
             .is_some_and(|r: &SlotRecord| r.plan_slot == n);
-        // What the replanner measures: the true positions plus sensor noise.
+        if faults.thrust.is_some() {
+            world.set_usv_thrust_fraction(faults.thrust_fraction(t));
+        }
+        // What the replanner measures: the true positions plus sensor noise, or, without a
+        // fix, the dead-reckoned position.
         let sigma = options.measurement_noise;
         let noisy = |p: Vector2<f64>, which: u64| {
             if sigma > 0.0 {
@@ -348,8 +402,21 @@ pub fn simulate(
                 p
             }
         };
-        let (uav_meas, usv_meas) = (noisy(prev.uav, 0), noisy(prev.usv, 1));
-        let fade = link.slot(t, fading.map(|f| f(t)));
+        let no_fix = [Vehicle::Uav, Vehicle::Usv].map(|v| faults.without_fix(v, t));
+        let uav_meas = reckoned[0].position((!no_fix[0]).then(|| noisy(prev.uav, 0)));
+        let usv_meas = reckoned[1].position((!no_fix[1]).then(|| noisy(prev.usv, 1)));
+        if no_fix[0] {
+            reckoning_error = reckoning_error.max((uav_meas - prev.uav).norm());
+        }
+        if no_fix[1] {
+            reckoning_error = reckoning_error.max((usv_meas - prev.usv).norm());
+        }
+        if faults.dropout.is_some() {
+            let spread = options.dead_reckoning_drift * reckoned[1].since_fix() as f64 * p.slot;
+            mpc.set_obstacle_margin(base_margin + DEAD_RECKONING_SIGMAS * spread);
+        }
+        let blockage_db = faults.blockage_loss_db(t);
+        let fade = link.slot_blocked(t, fading.map(|f| f(t)), blockage_db);
         let cmd = if options.replan {
             let mut c = mpc.step(n, uav_meas, usv_meas, &sensed, &fade.belief);
             // Beams for where the vehicles will actually be: predict the slot with the model
@@ -368,6 +435,8 @@ pub fn simulate(
         } else {
             i += 1;
         }
+        reckoned[0].advance(cmd.uav_velocity, p.slot);
+        reckoned[1].advance(cmd.usv_velocity, p.slot);
         let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
         let now = world.state();
         let q3 = at_altitude(p, &now.uav);
@@ -401,6 +470,17 @@ pub fn simulate(
             comm_power + sensing_power,
             r,
         );
+        // A slot the loop inserted into a hover was not planned.
+        let planned = if inserted {
+            EnergySplit::default()
+        } else {
+            slot.energy_j
+        };
+        let data = buffer.slot(t, p.gamma_c * p.slot, r * p.slot);
+        if let Some(b) = battery.as_mut() {
+            let uav = |e: &EnergySplit| e.uav_propulsion + e.uav_radio;
+            depleted = b.draw(t, uav(&account.realized), uav(&planned));
+        }
         records.push(SlotRecord {
             n: t,
             plan_slot: n,
@@ -415,12 +495,7 @@ pub fn simulate(
             commanded_usv: cmd.usv_target,
             uav_speed: account.uav_speed,
             usv_speed: account.usv_speed,
-            // A slot the loop inserted into a hover was not planned.
-            planned: if inserted {
-                EnergySplit::default()
-            } else {
-                slot.energy_j
-            },
+            planned,
             realized: account.realized,
             comm_power,
             sensing_power,
@@ -446,10 +521,34 @@ pub fn simulate(
                 MpcStatus::Fallback(why) => format!("fallback: {why}"),
             },
             solve_ms: cmd.solve_ms,
+            delivered: data.delivered,
+            backlog: data.backlog,
+            drain: false,
+            no_fix: fix_lost(no_fix),
+            blockage_db,
+            thrust_fraction: faults.thrust_fraction(t),
         });
         prev = now;
+        if depleted {
+            break;
+        }
     }
-    let summary = summarize(
+    let drain = if depleted {
+        0
+    } else {
+        drain_buffer(
+            scenario,
+            &truth,
+            &mut world,
+            &mut link,
+            fading,
+            &mut buffer,
+            &mut battery,
+            options,
+            &mut records,
+        )
+    };
+    let mut summary = summarize(
         scenario,
         plan,
         &records,
@@ -458,7 +557,187 @@ pub fn simulate(
         &truth,
         t_loop,
     );
+    summary.data = DataReport::of(&buffer, drain, records.len(), options.max_drain_slots);
+    summary.mission_completed = battery.as_ref().is_none_or(|b| b.depleted_at.is_none());
+    if !faults.is_none() {
+        summary.faults = Some(fault_report(
+            &faults,
+            battery.as_ref(),
+            &records,
+            &summary,
+            reckoning_error,
+        ));
+    }
     (records, summary)
+}
+
+/// `uav`, `usv` or empty: which vehicle the slot dead-reckoned.
+fn fix_lost(no_fix: [bool; 2]) -> &'static str {
+    match no_fix {
+        [true, true] => "uav+usv",
+        [true, false] => "uav",
+        [false, true] => "usv",
+        [false, false] => "",
+    }
+}
+
+/// After the plan's last slot, slots at the end point until the buffer is empty (at most
+/// `options.max_drain_slots`): both vehicles hold there, the UAV at hover power, and the whole
+/// `p_max` goes to an MRT beam at the USV below, the strongest link the geometry allows.
+/// Returns how many it flew.
+#[allow(clippy::too_many_arguments)]
+fn drain_buffer(
+    scenario: &Scenario,
+    truth: &dyn CurrentField,
+    world: &mut World,
+    link: &mut LinkProcess,
+    fading: Option<&Fading>,
+    buffer: &mut DataBuffer,
+    battery: &mut Option<BatteryMonitor>,
+    options: &RunOptions,
+    records: &mut Vec<SlotRecord>,
+) -> usize {
+    let p = &scenario.params;
+    let Some(last) = records.last().cloned() else {
+        return 0;
+    };
+    let mut drained = 0;
+    let mut prev = world.state();
+    while !buffer.is_empty() && drained < options.max_drain_slots {
+        let t = records.len() + 1;
+        let blockage_db = scenario.faults.blockage_loss_db(t);
+        let fade = link.slot_blocked(t, fading.map(|f| f(t)), blockage_db);
+        let toward = |from: Vector2<f64>, max: f64| {
+            let v = (scenario.end - from) / p.slot;
+            if v.norm() > max {
+                v * (max / v.norm())
+            } else {
+                v
+            }
+        };
+        let (vu, vs) = (toward(prev.uav, p.v_uav_max), toward(prev.usv, p.v_usv_max));
+        let design = comm_channel(
+            p,
+            &at_altitude(p, &prev.uav),
+            &prev.usv,
+            Complex64::new(1.0, 0.0),
+        );
+        let w = models::signal::mrt_beam(&design, p.p_max);
+        let physics = world.step_slot(truth, vu, vs);
+        let now = world.state();
+        let h = comm_channel(p, &at_altitude(p, &now.uav), &now.usv, fade.iota);
+        let r = rate(flying_snr(p, &h, &w));
+        let account = account_slot(scenario, truth, &prev, &now, t, power(&w), r);
+        let data = buffer.slot(t, 0.0, r * p.slot);
+        let flat = battery.as_mut().is_some_and(|b| {
+            let e = &account.realized;
+            b.draw(t, e.uav_propulsion + e.uav_radio, 0.0)
+        });
+        records.push(SlotRecord {
+            n: t,
+            inserted: true,
+            mode: Mode::Hovering,
+            planned_uav: scenario.end,
+            realized_uav: now.uav,
+            planned_usv: scenario.end,
+            realized_usv: now.usv,
+            commanded_uav: prev.uav + vu * p.slot,
+            commanded_usv: prev.usv + vs * p.slot,
+            uav_speed: account.uav_speed,
+            usv_speed: account.usv_speed,
+            planned: EnergySplit::default(),
+            realized: account.realized,
+            comm_power: power(&w),
+            sensing_power: 0.0,
+            rate: r,
+            sensing: Vec::new(),
+            rate_ok: true,
+            power_ok: account.power_ok,
+            speed_ok: account.speed_ok,
+            fading_gain: fade.iota.norm_sqr(),
+            design_gain: 1.0,
+            margin_db: 0.0,
+            design_outage: 0.0,
+            power_bound: false,
+            sensing_kept: 1.0,
+            link_lost: false,
+            closed_in: 0.0,
+            clearance: account.clearance,
+            contact: physics.contact,
+            saturated: physics.usv_saturated,
+            replan: "drain".into(),
+            solve_ms: 0.0,
+            delivered: data.delivered,
+            backlog: data.backlog,
+            drain: true,
+            no_fix: "",
+            blockage_db,
+            thrust_fraction: scenario.faults.thrust_fraction(t),
+            ..last.clone()
+        });
+        prev = now;
+        drained += 1;
+        if flat {
+            break;
+        }
+    }
+    drained
+}
+
+/// The faults' part of `summary.json`.
+fn fault_report(
+    faults: &models::Faults,
+    battery: Option<&BatteryMonitor>,
+    records: &[SlotRecord],
+    summary: &RunSummary,
+    reckoning_error: f64,
+) -> FaultReport {
+    let battery_at = battery.and_then(|b| b.hovers_ended_at.or(b.reserve_broken_at));
+    let timed = faults.first().map(|(what, slot)| AtSlot {
+        what: what.to_string(),
+        slot,
+    });
+    let first_fault = match (timed, battery_at) {
+        (Some(f), Some(b)) if b < f.slot => Some(AtSlot {
+            what: "battery".into(),
+            slot: b,
+        }),
+        (Some(f), _) => Some(f),
+        (None, Some(b)) => Some(AtSlot {
+            what: "battery".into(),
+            slot: b,
+        }),
+        (None, None) => None,
+    };
+    let flags: Vec<SlotFlags> = records
+        .iter()
+        .map(|r| SlotFlags {
+            n: r.n,
+            rate_ok: r.rate_ok,
+            power_ok: r.power_ok,
+            speed_ok: r.speed_ok,
+            clearance: r.clearance,
+            contact: r.contact,
+        })
+        .collect();
+    let end = records.last().map_or(0, |r| r.n);
+    let first_broken = first_fault.as_ref().and_then(|f| {
+        first_broken(
+            &flags,
+            f.slot,
+            end,
+            !summary.mission_completed,
+            summary.targets_short,
+            !summary.data.all_delivered,
+        )
+    });
+    FaultReport {
+        configured: *faults,
+        first_fault,
+        first_broken,
+        dead_reckoning_error_m: reckoning_error,
+        battery: battery.map(BatteryMonitor::report),
+    }
 }
 
 /// The loop's beams for where the vehicles will actually be: the slot is predicted with the
@@ -624,6 +903,9 @@ fn summarize(
         loop_ms: t_loop.elapsed().as_secs_f64() * 1e3,
         link: link_report(scenario, plan, records),
         truth: scenario.truth.clone(),
+        data: DataReport::default(),
+        mission_completed: true,
+        faults: None,
     }
 }
 
@@ -683,7 +965,7 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
 /// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
 pub fn slots_csv(records: &[SlotRecord]) -> String {
     let mut out = String::from(
-        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost,closed_in_m\n",
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost,closed_in_m,delivered_bits_per_hz,backlog_bits_per_hz,drain,no_fix,blockage_db,thrust_fraction\n",
     );
     let (mut cp, mut cr) = (0.0, 0.0);
     for r in records {
@@ -699,7 +981,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             Mode::Hovering => "hovering",
         };
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{},{:.6}\n",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{:.6}\n",
             r.n,
             mode,
             r.stage,
@@ -746,6 +1028,12 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             r.inserted,
             r.link_lost,
             r.closed_in,
+            r.delivered,
+            r.backlog,
+            r.drain,
+            r.no_fix,
+            r.blockage_db,
+            r.thrust_fraction,
         ));
     }
     out

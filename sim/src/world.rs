@@ -250,6 +250,15 @@ impl World {
         copy.state()
     }
 
+    /// Sets the USV's thrust limit to `fraction` of what the options give it (a thrust loss,
+    /// [`models::Faults`]).
+    pub fn set_usv_thrust_fraction(&mut self, fraction: f64) {
+        let v = self.params.v_usv_max;
+        self.usv_max_thrust = (self.params.alpha * v + self.options.usv_quadratic_drag * v * v)
+            * self.options.usv_thrust_scale
+            * fraction;
+    }
+
     /// Mission time (s).
     pub fn time(&self) -> f64 {
         self.time

@@ -4,9 +4,12 @@
 use crate::run::RunOptions;
 use crate::world::WorldOptions;
 use models::fading::{ChannelState, resolve_correlation};
+use models::faults::{Battery, Blockage, Dropout, ThrustLoss};
 use models::rng::mix;
-use models::{Scenario, Truth};
+use models::{Faults, Scenario, Truth, Vehicle};
+use planner::plan::{Mode, Plan};
 use scenarios::Definition;
+use scenarios::monte_carlo::{DEFAULT_BATTERY_RESERVE, DEFAULT_BLOCKAGE_SLOTS};
 
 /// The values drawn for one run.
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +135,57 @@ pub fn run_setup(def: &Definition, study_seed: u64, i: usize) -> (Draw, Scenario
         ..RunOptions::default()
     };
     (d, s, options)
+}
+
+/// Run `i`'s faults from the study's `[monte_carlo.faults]` (none by default) and the run's
+/// `plan` (the planner never sees them, so it plans first): a thrust loss or a dropout from a
+/// slot drawn uniformly in the middle 80% of the plan's slots (the dropout's vehicle at even
+/// odds), a blockage from one of the plan's hover slots, a battery sized by the plan's UAV
+/// energy. Each draw has its own number of the run's seed, so a fault changes no other draw.
+pub fn faults_of(def: &Definition, d: &Draw, plan: &Plan) -> Faults {
+    let f = &def.monte_carlo.faults;
+    let u = |k| uniform(d.seed, k);
+    let slots = plan.slots.len().max(1);
+    let middle = |k| 1 + ((0.1 + 0.8 * u(k)) * slots as f64) as usize;
+    let hovers: Vec<usize> = plan
+        .slots
+        .iter()
+        .filter(|s| s.mode == Mode::Hovering)
+        .map(|s| s.n)
+        .collect();
+    let uav_j: f64 = plan
+        .slots
+        .iter()
+        .map(|s| s.energy_j.uav_propulsion + s.energy_j.uav_radio)
+        .sum();
+    Faults {
+        thrust: f.thrust_fraction.map(|fraction| ThrustLoss {
+            from_slot: middle(20),
+            fraction,
+        }),
+        dropout: f.dropout_slots.map(|slots| Dropout {
+            vehicle: if u(21) < 0.5 {
+                Vehicle::Uav
+            } else {
+                Vehicle::Usv
+            },
+            from_slot: middle(22),
+            slots,
+        }),
+        blockage: f.blockage_db.map(|loss_db| Blockage {
+            from_slot: if hovers.is_empty() {
+                middle(23)
+            } else {
+                hovers[((u(23) * hovers.len() as f64) as usize).min(hovers.len() - 1)]
+            },
+            slots: f.blockage_slots.unwrap_or(DEFAULT_BLOCKAGE_SLOTS),
+            loss_db,
+        }),
+        battery: f.battery_margin.map(|margin| Battery {
+            capacity_kj: uav_j * (1.0 + margin) / 1e3,
+            reserve_kj: uav_j * f.battery_reserve.unwrap_or(DEFAULT_BATTERY_RESERVE) / 1e3,
+        }),
+    }
 }
 
 #[cfg(test)]

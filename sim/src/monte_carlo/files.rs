@@ -79,6 +79,42 @@ struct RunLine {
     closed_in_slots: usize,
     #[serde(serialize_with = "quoted")]
     error: String,
+    #[serde(
+        default = "unknown",
+        serialize_with = "fixed6",
+        deserialize_with = "number"
+    )]
+    data_delivered_fraction: f64,
+    #[serde(
+        default = "unknown",
+        serialize_with = "fixed6",
+        deserialize_with = "number"
+    )]
+    largest_backlog: f64,
+    #[serde(default)]
+    longest_delay_slots: usize,
+    #[serde(default)]
+    drain_slots: usize,
+    #[serde(default = "completed")]
+    mission_completed: bool,
+    #[serde(default)]
+    fault: String,
+    #[serde(default)]
+    fault_slot: usize,
+    #[serde(default)]
+    first_broken: String,
+    #[serde(default)]
+    first_broken_slot: usize,
+}
+
+/// A row from before the battery fault completed its mission.
+fn completed() -> bool {
+    true
+}
+
+/// What a row from before the data buffer holds of it.
+fn unknown() -> f64 {
+    f64::NAN
 }
 
 /// The channel state's cell: its name, `off` without fading.
@@ -141,6 +177,15 @@ impl RunLine {
             inserted_slots: r.inserted_slots,
             closed_in_slots: r.closed_in_slots,
             error: r.error.clone(),
+            data_delivered_fraction: r.data_delivered_fraction,
+            largest_backlog: r.largest_backlog,
+            longest_delay_slots: r.longest_delay_slots,
+            drain_slots: r.drain_slots,
+            mission_completed: r.mission_completed,
+            fault: r.fault.clone(),
+            fault_slot: r.fault_slot,
+            first_broken: r.first_broken.clone(),
+            first_broken_slot: r.first_broken_slot,
         }
     }
 
@@ -183,6 +228,15 @@ impl RunLine {
             closed_in_slots: self.closed_in_slots,
             violation_slots: self.violation_slots,
             error: self.error,
+            data_delivered_fraction: self.data_delivered_fraction,
+            largest_backlog: self.largest_backlog,
+            longest_delay_slots: self.longest_delay_slots,
+            drain_slots: self.drain_slots,
+            mission_completed: self.mission_completed,
+            fault: self.fault,
+            fault_slot: self.fault_slot,
+            first_broken: self.first_broken,
+            first_broken_slot: self.first_broken_slot,
             plan_ms: 0.0,
             replan_p99_ms: 0.0,
             replan_mean_ms: 0.0,
@@ -261,10 +315,19 @@ pub(crate) fn read_runs(
     let text = complete_lines(text);
     // The part file has no header line: its rows are read under today's header (the csv
     // crate deserializes a headerless file by position, which a row of nested fields cannot
-    // be read by).
+    // be read by), cut to the first line's cells: a part file an earlier sim appended to
+    // lacks the columns added since, which then take their defaults.
     let with_header;
     let text = if part {
-        let names = csv_cells::header_of(&RunLine::default())?;
+        let mut names = csv_cells::header_of(&RunLine::default())?;
+        let first = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .from_reader(text.as_bytes())
+            .records()
+            .next()
+            .and_then(Result::ok)
+            .map_or(names.len(), |r| r.len());
+        names.truncate(first);
         with_header = format!("{}\n{text}", names.join(","));
         with_header.as_str()
     } else {
@@ -358,9 +421,21 @@ mod tests {
     /// scripts read the file by these names and positions.
     const HEADER: &str = "run,seed,layout_seed,current_scale,current_shift_x,current_shift_y,gust_amplitude,gust_period,gust_direction_deg,current_noise,position_noise,rician_k_db,thrust_fraction,planned_kj,realized_kj,overrun_pct,rate_outage_slots,targets_short,collisions,slots,open_realized_kj,open_rate_outage_slots,open_targets_short,open_collisions,fading_correlation,channel_state,csi_nmse_db,outage_probability,margin_db_mean,power_bound_slots,outage_relaxed_slots,violation_slots,inserted_slots,closed_in_slots,error";
 
+    /// The columns the data buffer and the faults added after them.
+    const ADDED: &str = ",data_delivered_fraction,largest_backlog,longest_delay_slots,drain_slots,mission_completed,fault,fault_slot,first_broken,first_broken_slot";
+
     /// Two lines as an earlier sim wrote them (one run that flew, one that failed to plan).
     const LINES: &str = "0,1478260437011203453,13398124427553720102,1.181568,-1.412290,6.342418,0.114815,25.316226,280.707011,0.050000,0.300000,15.000000,0.856394,38.071766,39.157116,2.850804,0,0,0,136,NaN,0,0,0,0.900000,estimated,-30.000000,1e-4,2.873530,3,1,0,1,0,\"\"\n\
         1,2,3,1.000000,0.000000,0.000000,0.000000,20.000000,0.000000,0.000000,0.000000,NaN,1.000000,NaN,NaN,NaN,0,0,0,0,NaN,0,0,0,NaN,off,-30.000000,1e-4,NaN,0,0,0,0,0,\"P3: no hover point, 'within' reach\"\n";
+
+    /// What today's sim writes of those two rows: the added columns unknown (`NaN`) or at
+    /// their defaults.
+    fn today(lines: &str) -> String {
+        lines
+            .lines()
+            .map(|l| format!("{l},NaN,NaN,0,0,true,,0,,0\n"))
+            .collect()
+    }
 
     #[test]
     fn runs_csv_keeps_its_columns_and_bytes() {
@@ -374,17 +449,26 @@ mod tests {
         assert_eq!(flew.slots, 136);
         assert_eq!(flew.inserted_slots, 1);
         assert!(flew.open_realized_kj.is_nan());
+        assert!(flew.data_delivered_fraction.is_nan() && flew.mission_completed);
         let failed = &rows[&1];
         assert_eq!(failed.draw.channel_state, None);
         assert_eq!(failed.error, "P3: no hover point, 'within' reach");
-        assert_eq!(runs_text(rows.values(), true).unwrap(), text);
-        assert_eq!(runs_text(rows.values(), false).unwrap(), LINES);
+        // Written again: the old columns byte for byte, the added ones after them.
+        let now = format!("{HEADER}{ADDED}\n{}", today(LINES));
+        assert_eq!(runs_text(rows.values(), true).unwrap(), now);
+        assert_eq!(runs_text(rows.values(), false).unwrap(), today(LINES));
+        // Today's file reads back to the same rows.
+        let again = read_runs(&now, false, Path::new("runs.csv")).unwrap();
+        assert_eq!(runs_text(again.values(), true).unwrap(), now);
         // The part file has no header; its torn last line is dropped.
-        let torn = format!("{LINES}0,14782604");
+        let torn = format!("{}0,14782604", today(LINES));
         let part = read_runs(&torn, true, Path::new("runs.csv.part")).unwrap();
         assert_eq!(part.len(), 2);
         // (Rows hold NaN, which no row equals: compared as the text they write.)
-        assert_eq!(runs_text(part.values(), true).unwrap(), text);
+        assert_eq!(runs_text(part.values(), true).unwrap(), now);
+        // A part file an earlier sim appended to (no added columns) resumes too.
+        let old = read_runs(&format!("{LINES}0,14782604"), true, Path::new("p")).unwrap();
+        assert_eq!(runs_text(old.values(), true).unwrap(), now);
     }
 
     #[test]

@@ -54,7 +54,7 @@ mod summary;
 
 use std::path::PathBuf;
 
-pub use draw::{Draw, draw, run_seed, run_setup};
+pub use draw::{Draw, draw, faults_of, run_seed, run_setup};
 pub use files::{PART_FILE, RUNS_FILE, TIMING_SUMMARY_FILE, TIMINGS_FILE};
 pub use identity::{STUDY_FILE, StudyDefinition, StudyMeta, read_meta};
 pub use merge::{MergeError, ShardProblem, merge};

@@ -4,7 +4,7 @@
 use super::files::{self, PART_FILE, RUNS_FILE, TIMINGS_FILE, TimingLine};
 use super::identity::{STUDY_FILE, StudyMeta, read_meta};
 use super::summary::{StudySummary, StudyTiming};
-use super::{Draw, StudyOptions, run_setup};
+use super::{Draw, StudyOptions, faults_of, run_setup};
 use crate::output::{write_atomic, write_json};
 use crate::run::{RunOptions, simulate};
 use rayon::prelude::*;
@@ -56,6 +56,24 @@ pub struct Row {
     pub violation_slots: usize,
     /// Why the run failed; empty when it did not.
     pub error: String,
+    /// Sensed data delivered over produced (closed loop).
+    pub data_delivered_fraction: f64,
+    /// Largest backlog of the link's buffer (bit/Hz).
+    pub largest_backlog: f64,
+    /// Most slots sensed data waited.
+    pub longest_delay_slots: usize,
+    /// Slots at the end point sending the buffer's data.
+    pub drain_slots: usize,
+    /// The loop flew to the end (the battery did not run flat).
+    pub mission_completed: bool,
+    /// The first fault (`thrust`, `dropout`, `blockage`, `battery`), empty without one.
+    pub fault: String,
+    /// Its slot (0 without one).
+    pub fault_slot: usize,
+    /// The first constraint broken from the fault's slot on, empty when none was.
+    pub first_broken: String,
+    /// Its slot (0 when none was).
+    pub first_broken_slot: usize,
     /// Planning time (ms); not written to `runs.csv`.
     pub plan_ms: f64,
     /// Replan p99 (ms); not written to `runs.csv`.
@@ -68,7 +86,7 @@ pub struct Row {
 
 /// Plans and flies run `i`.
 pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: bool) -> Row {
-    let (d, s, options) = run_setup(def, study_seed, i);
+    let (d, mut s, options) = run_setup(def, study_seed, i);
     let mut row = Row {
         run: i,
         draw: d.clone(),
@@ -90,6 +108,15 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
         closed_in_slots: 0,
         violation_slots: 0,
         error: String::new(),
+        data_delivered_fraction: f64::NAN,
+        largest_backlog: f64::NAN,
+        longest_delay_slots: 0,
+        drain_slots: 0,
+        mission_completed: false,
+        fault: String::new(),
+        fault_slot: 0,
+        first_broken: String::new(),
+        first_broken_slot: 0,
         plan_ms: 0.0,
         replan_p99_ms: 0.0,
         replan_mean_ms: 0.0,
@@ -109,6 +136,7 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
             return row;
         }
     };
+    s.faults = faults_of(def, &d, &mission.plan);
     // The link's Rician fading process and channel state are in `s.truth` (crate::link).
     let (_, closed) = simulate(&s, &mission.plan, &options, None);
     row.planned_kj = closed.planned_total_kj;
@@ -127,6 +155,19 @@ pub fn run_one(def: &Definition, study_seed: u64, i: usize, compare_open_loop: b
     row.inserted_slots = closed.link.inserted_slots;
     row.closed_in_slots = closed.link.closed_in_slots;
     row.violation_slots = closed.slots - closed.slots_all_ok;
+    row.data_delivered_fraction = closed.data.delivered_fraction;
+    row.largest_backlog = closed.data.largest_backlog;
+    row.longest_delay_slots = closed.data.longest_delay_slots;
+    row.drain_slots = closed.data.drain_slots;
+    row.mission_completed = closed.mission_completed;
+    if let Some(f) = &closed.faults {
+        if let Some(a) = &f.first_fault {
+            (row.fault, row.fault_slot) = (a.what.clone(), a.slot);
+        }
+        if let Some(a) = &f.first_broken {
+            (row.first_broken, row.first_broken_slot) = (a.what.clone(), a.slot);
+        }
+    }
     if compare_open_loop {
         let open_options = RunOptions {
             replan: false,

@@ -67,6 +67,18 @@ pub struct StudySummary {
     pub targets_short: Stats,
     /// Collisions.
     pub collisions: Stats,
+    /// Runs with a hull contact in some slot.
+    pub collision_runs: usize,
+    /// Runs that sensed every target enough.
+    pub no_target_short_rate: f64,
+    /// Runs whose sensed data all reached the USV by the end (the link's buffer,
+    /// `docs/model.md` §29).
+    pub all_data_delivered_rate: f64,
+    /// Runs that flew to the end (a battery fault can end one early).
+    pub missions_completed_rate: f64,
+    /// Per constraint, the runs in which it was the first broken after the first fault
+    /// (empty without faults).
+    pub first_broken: std::collections::BTreeMap<String, usize>,
     /// The link: channel state, per-slot outage rate, margins and power-bound slots.
     pub link: StudyLink,
     /// Open loop, when compared: success rate and overrun.
@@ -142,6 +154,13 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
                 && r.violation_slots == 0
         })
         .count();
+    let rate = |f: &dyn Fn(&Row) -> bool| {
+        if ok.is_empty() {
+            0.0
+        } else {
+            ok.iter().filter(|r| f(r)).count() as f64 / n
+        }
+    };
     let open = ok
         .iter()
         .any(|r| r.open_realized_kj.is_finite())
@@ -176,6 +195,17 @@ pub fn summarize(scenario: &str, rows: &[Row]) -> StudySummary {
         rate_outage_slots: Stats::of(ok.iter().map(|r| r.rate_outage_slots as f64)),
         targets_short: Stats::of(ok.iter().map(|r| r.targets_short as f64)),
         collisions: Stats::of(ok.iter().map(|r| r.collisions as f64)),
+        collision_runs: ok.iter().filter(|r| r.collisions > 0).count(),
+        no_target_short_rate: rate(&|r| r.targets_short == 0),
+        all_data_delivered_rate: rate(&|r| r.data_delivered_fraction >= 1.0 - 1e-9),
+        missions_completed_rate: rate(&|r| r.mission_completed),
+        first_broken: ok.iter().filter(|r| !r.first_broken.is_empty()).fold(
+            std::collections::BTreeMap::new(),
+            |mut m, r| {
+                *m.entry(r.first_broken.clone()).or_insert(0) += 1;
+                m
+            },
+        ),
         link: StudyLink {
             channel_state: {
                 let name = |r: &Row| r.draw.channel_state.map_or("off", ChannelState::name);
