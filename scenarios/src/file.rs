@@ -25,6 +25,10 @@
 //!                               # fading_correlation or coherence_time, channel_state
 //!                               # ("none" | "delayed" | "estimated"), csi_nmse_db,
 //!                               # outage_probability (the same keys in [monte_carlo])
+//! [faults.blockage]             # optional: hard faults the simulator injects (models::Faults):
+//! from_slot = 40                # also [faults.thrust] (from_slot, fraction), [faults.dropout]
+//! slots = 5                     # (vehicle = "uav" | "usv", from_slot, slots) and
+//! loss_db = 15.0                # [faults.battery] (capacity_kj, reserve_kj)
 //! [planner]                     # optional: choices beyond the paper's method
 //! probed_hover_lengths = true   # P3 plans the hover lengths P6 needs for clusters too (models::PlannerChoices)
 //! hover_power_headroom = 0.3    # fraction of p_max the offline hovers leave to the loop

@@ -601,3 +601,60 @@ fn the_planner_s_options_load_from_their_sub_tables_and_are_refused_out_of_range
         &["screen_margn"],
     );
 }
+
+#[test]
+fn the_faults_tables_load_and_bad_values_are_named() {
+    use models::Vehicle;
+    let def = load(GOOD).unwrap();
+    assert!(def.scenario.faults.is_none() && def.monte_carlo.faults.is_none());
+    let chosen = format!(
+        "{GOOD}\n[faults.thrust]\nfrom_slot = 60\nfraction = 0.5\n\
+         [faults.dropout]\nvehicle = \"usv\"\nfrom_slot = 40\nslots = 10\n\
+         [faults.blockage]\nfrom_slot = 80\nslots = 5\nloss_db = 15.0\n\
+         [faults.battery]\ncapacity_kj = 34.0\nreserve_kj = 0.6\n\
+         [monte_carlo.faults]\nblockage_db = 15.0\nbattery_margin = 0.1\n"
+    );
+    let def = load(&chosen).unwrap();
+    let f = def.scenario.faults;
+    assert_eq!(f.thrust.unwrap().fraction, 0.5);
+    assert_eq!(f.dropout.unwrap().vehicle, Vehicle::Usv);
+    assert_eq!(f.blockage_loss_db(82), 15.0);
+    assert_eq!(f.battery.unwrap().reserve_kj, 0.6);
+    assert_eq!(def.monte_carlo.faults.blockage_db, Some(15.0));
+    assert_eq!(def.monte_carlo.faults.battery_margin, Some(0.1));
+    for (table, line, needles) in [
+        (
+            "faults.thrust",
+            "from_slot = 3\nfraction = 1.5",
+            vec!["faults.thrust.fraction = 1.5", "(0, 1]"],
+        ),
+        (
+            "faults.dropout",
+            "vehicle = \"boat\"\nfrom_slot = 3\nslots = 2",
+            vec!["boat", "usv"],
+        ),
+        (
+            "faults.blockage",
+            "from_slot = 3\nslots = 0\nloss_db = 10.0",
+            vec!["faults.blockage.slots = 0", "[1, 100000]"],
+        ),
+        (
+            "faults.blockage",
+            "from_slot = 3\nslots = 2",
+            vec!["loss_db"],
+        ),
+        (
+            "faults.battery",
+            "capacity_kj = 10.0\nreserve_kj = 12.0",
+            vec!["faults.battery.reserve_kj = 12", "capacity_kj = 10"],
+        ),
+        (
+            "monte_carlo.faults",
+            "blockage_db = 90.0",
+            vec!["monte_carlo.faults.blockage_db = 90", "(0, 60]"],
+        ),
+        ("faults", "flood = true", vec!["flood"]),
+    ] {
+        rejects(&format!("{GOOD}\n[{table}]\n{line}\n"), &needles);
+    }
+}
