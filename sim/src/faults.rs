@@ -23,6 +23,9 @@ use serde::Serialize;
 /// beyond the obstacles' safety circles, on top of the measurement noise's margin.
 pub const DEAD_RECKONING_SIGMAS: f64 = 3.0;
 
+/// Share of the plan's UAV energy flown before the battery rule extrapolates the overrun so far.
+pub const EXTRAPOLATE_AFTER: f64 = 0.25;
+
 /// A vehicle's position as the replanner knows it: the last fix moved on by the commanded
 /// velocities while there is no fix.
 #[derive(Debug, Clone, Copy)]
@@ -91,18 +94,23 @@ impl BatteryMonitor {
         })
     }
 
-    /// Before slot `t` flies plan slot `next` (1-based): whether the hovers are to be ended
-    /// from now on. The rest of the plan is estimated as its planned UAV energy (hover slots
-    /// left out once ended) times the overrun so far (at least 1).
+    /// Before slot `t` flies the plan's slot of index `next` (0-based): whether the hovers are
+    /// to be ended from now on. The rest of the plan is estimated as its planned UAV energy
+    /// times the overrun so far (at least 1, and 1 until [`EXTRAPOLATE_AFTER`] of the plan's
+    /// UAV energy is flown).
     pub fn ends_hovers(&mut self, plan: &Plan, next: usize, t: usize) -> bool {
         if self.hovers_ended_at.is_some() {
             return true;
         }
-        let rest: f64 = plan.slots[next.saturating_sub(1)..]
+        let rest: f64 = plan.slots[next.min(plan.slots.len())..]
             .iter()
             .map(|s| s.energy_j.uav_propulsion + s.energy_j.uav_radio)
             .sum();
-        let overrun = if self.planned_flown_j > 0.0 {
+        // The overrun so far is extrapolated once a quarter of the plan is flown: over the
+        // first slots it says more about the start (accelerating, a first fade) than about
+        // the rest.
+        let flown = self.planned_flown_j / (self.planned_flown_j + rest).max(1e-9);
+        let overrun = if flown >= EXTRAPOLATE_AFTER {
             (self.used_j / self.planned_flown_j).max(1.0)
         } else {
             1.0
