@@ -8,11 +8,11 @@
 //! large; Γ_s, Γ_s^total and Γ_c at most as large) may cost more than 0.5% above it.
 //!
 //! The lines hold 0.5% exactly since the search screens each clustering at its capped stand-off
-//! radii too (`planner::hover::search::STANDOFF_CAPS`; Γ_c = 10 against 11 at
+//! radii too (`planner.search.standoff_caps`, `models::SearchOptions`; Γ_c = 10 against 11 at
 //! Γ_s^total = 12 dB on `paper-default` was +0.53%), refines what it refines under every
-//! smaller Z where held clusters come near (`planner::hover::search::TIGHTER_MARGIN`; Z = 3
+//! smaller Z where held clusters come near (`planner.search.tighter_margin`; Z = 3
 //! against Z = 2 at Γ_s = 5 dB under the horizontal array was +1.81%), and refines two at least
-//! of the clusterings whose probe fails at the start (`planner::hover::search::UNPROBED_REFINED`;
+//! of the clusterings whose probe fails at the start (`planner.search.unprobed_refined`;
 //! a horizontal `gamma-c` pair was +0.64%). P3's SCA and the stages are local methods, and the
 //! search refines the best few structures by a screen, so the margin is measured, not proved:
 //! outside these lines the horizontal array's layouts 2 and 3 of the generator still have looser
