@@ -1,13 +1,16 @@
-//! The slots around each link outage of chosen Monte Carlo runs: what the replanner believed and
-//! designed, and what the link did.
+//! The slots around each broken constraint of chosen Monte Carlo runs (a link outage, a slot
+//! over a limit, the USV inside an obstacle's circle or touching it): what the replanner
+//! believed and designed, what the link did, and where the USV was and was sent.
 //!
 //! ```sh
 //! cargo run --release -p sim --example fade_trace -- paper-default 1 10,25,46
+//! cargo run --release -p sim --example fade_trace -- paper-default 1 51 thrust 2
 //! ```
 //!
-//! Arguments: a built-in scenario, the study seed, the run indices (comma-separated).
+//! Arguments: a built-in scenario, the study seed, the run indices (comma-separated), and
+//! optionally a fault and its severity as `sim monte-carlo --fault KIND --severity S` draws it.
 
-use sim::monte_carlo::run_setup;
+use sim::monte_carlo::{faults_of, run_setup};
 use sim::run::simulate;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -20,10 +23,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .split(',')
         .map(str::parse)
         .collect::<Result<_, _>>()?;
-    let def = scenarios::builtin(name)?;
+    let mut def = scenarios::builtin(name)?;
+    if let Some(kind) = args.get(4) {
+        let severity: f64 = args.get(5).map_or(Ok(1.0), |s| s.parse())?;
+        def.monte_carlo.faults = scenarios::FaultKind::parse(kind)?.at(severity);
+    }
     for i in runs {
-        let (_, s, options) = run_setup(&def, seed, i);
+        let (d, mut s, options) = run_setup(&def, seed, i);
         let mission = planner::plan(&s)?;
+        s.faults = faults_of(&def, &d, &mission.plan);
+        if !s.faults.is_none() {
+            println!("run {i}: faults {:?}", s.faults);
+        }
         let (records, summary) = simulate(&s, &mission.plan, &options, None);
         println!(
             "run {i}: {} slots, {} outage slots, {} targets short, overrun {:+.2}%",
@@ -42,12 +53,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
         for &k in &bad {
             println!(
-                "  n   mode      gain_dB design_dB margin outage   pbound kept  lost closed rate   dist_m  pc_W  ps_W"
+                "  n   mode      gain_dB design_dB margin outage   pbound kept  lost closed rate   dist_m  pc_W  ps_W  usv_speed clear_m cmd_miss_m sat thrust"
             );
             for r in &records[k.saturating_sub(6)..(k + 3).min(records.len())] {
                 let d = (r.realized_uav - r.realized_usv).norm();
                 println!(
-                    "  {:3} {:9} {:7.2} {:9.2} {:6.2} {:8.1e} {:6} {:4.2} {:5} {:6.1} {:6.3} {:6.1} {:5.2} {:5.2} {}{}{}{}{}",
+                    "  {:3} {:9} {:7.2} {:9.2} {:6.2} {:8.1e} {:6} {:4.2} {:5} {:6.1} {:6.3} {:6.1} {:5.2} {:5.2} {:9.2} {:7.2} {:10.2} {:3} {:6.2}{}{}{}{}{}",
                     r.n,
                     format!("{:?}", r.mode),
                     10.0 * r.fading_gain.log10(),
@@ -62,6 +73,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     d,
                     r.comm_power,
                     r.sensing_power,
+                    r.usv_speed,
+                    r.clearance,
+                    (r.commanded_usv - r.realized_usv).norm(),
+                    if r.saturated { "sat" } else { "" },
+                    r.thrust_fraction,
                     if r.rate_ok { "" } else { " RATE" },
                     if r.power_ok { "" } else { " POWER" },
                     if r.speed_ok { "" } else { " SPEED" },

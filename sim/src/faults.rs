@@ -9,12 +9,16 @@
 //!   [`DEAD_RECKONING_SIGMAS`] dead-reckoning deviations further from the obstacles.
 //! * **Link blockage**: the true coefficient loses the fault's dB; the replanner learns it
 //!   through its channel estimate like a fade (`crate::link`).
+//! * **A USV that cannot follow** ([`guarded_usv_velocity`]): once the USV ends a slot more
+//!   than [`IMPAIRED_MISS`] from its set-point (a thrust loss, a strong current), the loop
+//!   guards its velocity commands against the obstacles with the slot's prediction.
 //! * **Battery** ([`BatteryMonitor`]): the loop counts the UAV's energy; when the rest of the
 //!   plan would leave less than the reserve, it ends the hovers (the remaining hover slots are
 //!   skipped, no more sensing) and flies the plan's legs to the end point; the run reports the
 //!   slot, and the targets left short.
 
-use models::Faults;
+use crate::world::World;
+use models::{CurrentField, Faults, Obstacle};
 use nalgebra::Vector2;
 use planner::plan::{Mode, Plan};
 use serde::Serialize;
@@ -63,6 +67,61 @@ impl DeadReckoning {
     pub fn since_fix(&self) -> usize {
         self.since_fix
     }
+}
+
+/// Distance (m) between the USV's set-point and where it ended the slot above which the loop
+/// counts the USV as unable to follow, and guards its commands ([`guarded_usv_velocity`]).
+pub const IMPAIRED_MISS: f64 = 3.0;
+
+/// Clearance (m) beyond an obstacle's safety circle that the guard keeps the USV's predicted
+/// end-of-slot position.
+pub const GUARD_CLEARANCE: f64 = 1.0;
+
+/// The USV's commanded velocity `usv`, guarded against the obstacles: where the slot predicted
+/// with the model current (the world's controllers and thrust limit) ends within
+/// [`GUARD_CLEARANCE`] of an obstacle's safety circle, the velocity loses its component toward
+/// the obstacle and gains one away from it that covers the shortfall, at most `v_max`; three
+/// tries. Returns the velocity and whether it changed. Why: a USV that cannot follow its
+/// set-points sails the straight line toward them through the current, and the replanner's
+/// set-points keep clear of the circles only at their ends.
+pub fn guarded_usv_velocity(
+    world: &World,
+    model: &dyn CurrentField,
+    obstacles: &[Obstacle],
+    uav: Vector2<f64>,
+    usv: Vector2<f64>,
+    slot: f64,
+    v_max: f64,
+) -> (Vector2<f64>, bool) {
+    let at = world.state().usv;
+    let mut v = usv;
+    let mut changed = false;
+    for _ in 0..3 {
+        let end = world.predict(model, uav, v).usv;
+        let Some((o, c)) = obstacles
+            .iter()
+            .map(|o| (o, o.clearance(&end)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            break;
+        };
+        if c >= GUARD_CLEARANCE {
+            break;
+        }
+        let away = (at - o.center)
+            .try_normalize(1e-9)
+            .unwrap_or(Vector2::new(1.0, 0.0));
+        let toward = v.dot(&away);
+        if toward < 0.0 {
+            v -= away * toward;
+        }
+        v += away * ((GUARD_CLEARANCE - c) / slot);
+        if v.norm() > v_max {
+            v *= v_max / v.norm();
+        }
+        changed = true;
+    }
+    (v, changed)
 }
 
 /// The loop's battery bookkeeping.

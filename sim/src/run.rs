@@ -9,8 +9,8 @@
 
 use crate::buffer::{DataBuffer, DataReport};
 use crate::faults::{
-    AtSlot, BatteryMonitor, DEAD_RECKONING_SIGMAS, DeadReckoning, FaultReport, SlotFlags,
-    first_broken, skip_hovers,
+    AtSlot, BatteryMonitor, DEAD_RECKONING_SIGMAS, DeadReckoning, FaultReport, IMPAIRED_MISS,
+    SlotFlags, first_broken, guarded_usv_velocity, skip_hovers,
 };
 use crate::link::LinkProcess;
 use crate::world::{State, World, WorldOptions};
@@ -178,6 +178,9 @@ pub struct SlotRecord {
     pub blockage_db: f64,
     /// The USV's thrust limit as a fraction of nominal under a thrust loss (1 without one).
     pub thrust_fraction: f64,
+    /// The USV's velocity command was guarded against an obstacle (the crate's `faults`
+    /// module: the USV could not follow its set-points).
+    pub guarded: bool,
 }
 
 /// Statistics of the replan times (ms).
@@ -369,6 +372,8 @@ pub fn simulate(
     let mut reckoned = [DeadReckoning::starting_at(scenario.start); 2];
     let mut reckoning_error: f64 = 0.0;
     let mut depleted = false;
+    // The USV ended the last slot far from its set-point: its commands are guarded.
+    let mut impaired = false;
     // The plan's slots in order; a hover slot whose command lengthens the hover is flown again
     // (the mission then runs a slot behind the plan: `t` counts the slots flown).
     let mut i = 0;
@@ -435,9 +440,22 @@ pub fn simulate(
         } else {
             i += 1;
         }
+        let (usv_velocity, guarded) = if impaired {
+            guarded_usv_velocity(
+                &world,
+                &scenario.current,
+                &scenario.obstacles,
+                cmd.uav_velocity,
+                cmd.usv_velocity,
+                p.slot,
+                p.v_usv_max,
+            )
+        } else {
+            (cmd.usv_velocity, false)
+        };
         reckoned[0].advance(cmd.uav_velocity, p.slot);
-        reckoned[1].advance(cmd.usv_velocity, p.slot);
-        let physics = world.step_slot(&truth, cmd.uav_velocity, cmd.usv_velocity);
+        reckoned[1].advance(usv_velocity, p.slot);
+        let physics = world.step_slot(&truth, cmd.uav_velocity, usv_velocity);
         let now = world.state();
         let q3 = at_altitude(p, &now.uav);
         let h = comm_channel(p, &q3, &now.usv, fade.iota);
@@ -481,6 +499,7 @@ pub fn simulate(
             let uav = |e: &EnergySplit| e.uav_propulsion + e.uav_radio;
             depleted = b.draw(t, uav(&account.realized), uav(&planned));
         }
+        impaired = (cmd.usv_target - now.usv).norm() > IMPAIRED_MISS;
         records.push(SlotRecord {
             n: t,
             plan_slot: n,
@@ -527,6 +546,7 @@ pub fn simulate(
             no_fix: fix_lost(no_fix),
             blockage_db,
             thrust_fraction: faults.thrust_fraction(t),
+            guarded,
         });
         prev = now;
         if depleted {
@@ -673,6 +693,7 @@ fn drain_buffer(
             no_fix: "",
             blockage_db,
             thrust_fraction: scenario.faults.thrust_fraction(t),
+            guarded: false,
             ..last.clone()
         });
         prev = now;
@@ -965,7 +986,7 @@ fn link_report(scenario: &Scenario, plan: &Plan, records: &[SlotRecord]) -> Link
 /// `slots.csv`: one row per slot, planned and realized. Deterministic (no wall-clock columns).
 pub fn slots_csv(records: &[SlotRecord]) -> String {
     let mut out = String::from(
-        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost,closed_in_m,delivered_bits_per_hz,backlog_bits_per_hz,drain,no_fix,blockage_db,thrust_fraction\n",
+        "n,mode,stage,planned_uav_x,planned_uav_y,realized_uav_x,realized_uav_y,planned_usv_x,planned_usv_y,realized_usv_x,realized_usv_y,commanded_uav_x,commanded_uav_y,commanded_usv_x,commanded_usv_y,uav_speed,usv_speed,planned_uav_propulsion_j,realized_uav_propulsion_j,planned_uav_radio_j,realized_uav_radio_j,planned_usv_j,realized_usv_j,planned_cumulative_kj,realized_cumulative_kj,comm_power_w,sensing_power_w,rate,rate_ok,power_ok,speed_ok,clearance_m,contact,saturated,sensing_sinr,replan,fading_gain_db,design_gain_db,margin_db,design_outage,power_bound,sensing_kept,plan_slot,inserted,link_lost,closed_in_m,delivered_bits_per_hz,backlog_bits_per_hz,drain,no_fix,blockage_db,thrust_fraction,guarded\n",
     );
     let (mut cp, mut cr) = (0.0, 0.0);
     for r in records {
@@ -981,7 +1002,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             Mode::Hovering => "hovering",
         };
         out.push_str(&format!(
-            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{:.6}\n",
+            "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{},{},{:.6},{},{},{},\"{}\",{:.6},{:.6},{:.6},{:.6e},{},{:.6},{},{},{},{:.6},{:.6},{:.6},{},{},{:.6},{:.6},{}\n",
             r.n,
             mode,
             r.stage,
@@ -1034,6 +1055,7 @@ pub fn slots_csv(records: &[SlotRecord]) -> String {
             r.no_fix,
             r.blockage_db,
             r.thrust_fraction,
+            r.guarded,
         ));
     }
     out

@@ -189,3 +189,50 @@ fn a_battery_too_small_for_the_plan_ends_the_hovers_and_says_so() {
     let broken = summary.faults.unwrap().first_broken.expect("sensing");
     assert_eq!(broken.what, "sensing");
 }
+
+#[test]
+fn the_guard_keeps_a_usv_that_cannot_follow_off_an_obstacle_ahead() {
+    use nalgebra::Vector2;
+    use sim::faults::{GUARD_CLEARANCE, guarded_usv_velocity};
+    use sim::world::{World, WorldOptions};
+    let mut s = scenarios::builtin("paper-default").unwrap().scenario;
+    s.obstacles = vec![models::Obstacle {
+        center: s.start + Vector2::new(11.5, 0.0),
+        radius: 10.0,
+    }];
+    let world = World::new(&s, WorldOptions::default());
+    let p = &s.params;
+    let toward = Vector2::new(p.v_usv_max, 0.0);
+    let end = |v: Vector2<f64>| world.predict(&s.current, Vector2::zeros(), v).usv;
+    assert!(
+        s.obstacles[0].clearance(&end(toward)) < 0.0,
+        "unguarded it sails in"
+    );
+    let (v, changed) = guarded_usv_velocity(
+        &world,
+        &s.current,
+        &s.obstacles,
+        Vector2::zeros(),
+        toward,
+        p.slot,
+        p.v_usv_max,
+    );
+    assert!(
+        changed && v.x <= 1e-9,
+        "no component toward the obstacle: {v:?}"
+    );
+    let c = s.obstacles[0].clearance(&end(v));
+    assert!(c >= 0.5 * GUARD_CLEARANCE, "predicted clearance {c}");
+    // Away from it nothing changes.
+    let away = Vector2::new(-3.0, 1.0);
+    let (v, changed) = guarded_usv_velocity(
+        &world,
+        &s.current,
+        &s.obstacles,
+        Vector2::zeros(),
+        away,
+        p.slot,
+        p.v_usv_max,
+    );
+    assert!(!changed && v == away);
+}
