@@ -162,6 +162,19 @@ pub struct ReplannerOptions {
     /// Scales of every share tried (the last ones too) when even the last shares do not fit
     /// beside the most relaxed link (step 5), before sensing nothing.
     pub last_resort_scales: Vec<f64>,
+    /// Bisection steps of the largest fraction of the shares that fits (steps 2 and 3, and a
+    /// slot given to sensing): the fraction is found to `2^-n` (6: to 1/64), one P6 solve each.
+    pub share_bisections: usize,
+    /// Bisection steps in log gain of the least design gain at which the link fits beside the
+    /// last shares (step 4, last): more finds the link's most power more closely (14: to
+    /// 0.0024 dB over `link_gain_span` 10⁴), one P6 solve each.
+    pub link_gain_bisections: usize,
+    /// Factor above the most relaxed bound's gain up to which step 4's last bisection looks
+    /// for a design gain at which the link fits beside the last shares.
+    pub link_gain_span: f64,
+    /// Design gain (over the nominal channel) of the link in a slot given to sensing (steps 2
+    /// and 5): high enough that the link's constraint costs nothing beside the sensing.
+    pub lost_link_gain: f64,
 }
 
 impl Default for ReplannerOptions {
@@ -183,6 +196,10 @@ impl Default for ReplannerOptions {
             close_in_sensing_cost: 0.1,
             close_in_power_fraction: 0.5,
             last_resort_scales: vec![0.8, 0.5],
+            share_bisections: 6,
+            link_gain_bisections: 14,
+            link_gain_span: 1e4,
+            lost_link_gain: 1e6,
         }
     }
 }
@@ -348,6 +365,10 @@ impl ReplannerOptions {
             1.0,
             false,
         );
+        c.count("share_bisections", self.share_bisections, 0, 30);
+        c.count("link_gain_bisections", self.link_gain_bisections, 0, 60);
+        c.real("link_gain_span", self.link_gain_span, 1.0, 1e8);
+        c.real("lost_link_gain", self.lost_link_gain, 1.0, 1e12);
         c.done()
     }
 }
@@ -381,6 +402,18 @@ mod tests {
         assert_eq!(
             o.validate().unwrap_err().to_string(),
             "planner.mission.max_extra_hover_slots = 5000: must be an integer in [0, 4096]"
+        );
+        let mut o = PlannerOptions::default();
+        o.replanner.share_bisections = 31;
+        assert_eq!(
+            o.validate().unwrap_err().to_string(),
+            "planner.replanner.share_bisections = 31: must be an integer in [0, 30]"
+        );
+        let mut o = PlannerOptions::default();
+        o.replanner.lost_link_gain = 0.5;
+        assert_eq!(
+            o.validate().unwrap_err().to_string(),
+            "planner.replanner.lost_link_gain = 0.5: must be in [1, 1000000000000]"
         );
         let mut o = PlannerOptions::default();
         o.search.near_above = f64::NAN;

@@ -21,25 +21,29 @@
 //! falling below Γ_c in the slot by ε exactly ([`models::fading`]): P6 and the flying MRT
 //! power see the link's noise divided by `x_ε`.
 //!
-//! **Hover slots under fading** first *sense ahead* when the channel is good (step 0, only when
-//! the scenario's `[truth]` has fading): a target with later slots in the hover takes up to its
-//! whole remaining requirement now (`sense_ahead`: all of it, then 3/4, 1/2, 1/4 of the way),
-//! within `p_max` with the link at ε and the position margin; its later slots then have that
-//! much less to do, which leaves their power to the link if it fades. (On `paper-default` the
+//! **Hover slots under fading** first *sense ahead* when the channel is good (step 0,
+//! [`HoverRung::SenseAhead`], only when the scenario's `[truth]` has fading): a target with
+//! later slots in the hover takes up to its whole remaining requirement now (`sense_ahead`: all
+//! of it, then 3/4, 1/2, 1/4 of the way), within `p_max` with the link at ε and the position
+//! margin; its later slots then have that much less to do, which leaves their power to the
+//! link if it fades. (On `paper-default` the
 //! whole remaining requirement seldom fits one slot; half of it usually does.)
 //!
 //! When `p_max` cannot cover the link at ε together with the slot's sensing, the rule is, in
 //! order (each step tried only if the previous does not fit the budget; [`LinkDesign`] reports
-//! what was traded):
+//! what was traded, [`Command::rung`] which rung of the ladder served the slot). Each step is
+//! one or more rungs of [`HoverRung::LADDER`] (the file `mpc/rungs.rs`), named here:
 //!
-//! 1. the position margin shrinks (0.5 dB to 0.05 dB, as without fading);
+//! 1. the position margin shrinks (0.5 dB to 0.05 dB, as without fading; [`HoverRung::Robust`],
+//!    [`HoverRung::PositionMargin`]);
 //! 2. if not even the link alone closes at `p_max` at the belief's median gain, the link is
 //!    lost in this slot whatever is done: the slot senses all it can instead (every target up
-//!    to its whole remaining requirement, the largest fraction that fits, to 1/64), reports
-//!    the outage ([`LinkDesign::link_lost`]) and, if a target in its last slot is still short,
-//!    lengthens the hover as in step 3; otherwise the sensing shares of targets that have
-//!    later slots in the hover are scaled down, as little as fits (to 1/64, by bisection): the
-//!    rescaling of the next slots makes them up, so nothing is lost yet;
+//!    to its whole remaining requirement, the largest fraction that fits, to 1/64 with the
+//!    options' `share_bisections`), reports the outage ([`LinkDesign::link_lost`]) and, if a
+//!    target in its last slot is still short, lengthens the hover as in step 3
+//!    ([`HoverRung::LinkLost`]); otherwise the sensing shares of targets that have later slots
+//!    in the hover are scaled down, as little as fits (to 1/64, by bisection): the rescaling
+//!    of the next slots makes them up, so nothing is lost yet ([`HoverRung::Defer`]);
 //! 3. in a hover's last slot, or, under fading the loop learns, in any slot of the hover
 //!    that holds a target's last planned share, the hover is lengthened by a slot (at most
 //!    `max_hover_extension` per hover, `max_hover_extension_blind` under channel state
@@ -48,18 +52,24 @@
 //!    link alone fits at ε and the loop learns the channel, beside the link at the least of
 //!    `relaxed_outages` at which it fits alone), and the simulator flies the same plan slot
 //!    again ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
-//!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing;
+//!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing
+//!    ([`HoverRung::Lengthen`]);
 //! 4. the link's design outage probability is relaxed (`relaxed_outages`: 1e-3, 1e-2, 0.1,
 //!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
-//!    target short for good, an inspection to repeat, while an outage loses one slot's data;
-//!    if even 0.99 does not fit, the link takes the power those shares leave (its outage
-//!    probability is then what that power gives, often near 1);
+//!    target short for good, an inspection to repeat, while an outage loses one slot's data
+//!    ([`HoverRung::RelaxOutage`]); if even 0.99 does not fit, the link takes the power those
+//!    shares leave (its outage probability is then what that power gives, often near 1;
+//!    [`HoverRung::LinkTakesRest`], a bisection of `link_gain_bisections` steps over
+//!    `link_gain_span`);
 //! 5. only if the last shares alone exceed what `p_max` leaves the link even at 0.99: the slot
 //!    is given to sensing as in step 2's lost link, and the hover lengthened for the rest if it
 //!    may be (the link is lost in this slot but for a chance under 1%, a target short is for
-//!    good); only if not even that fits, every share is scaled down (0.8, 0.5, 0);
-//! 6. the link alone takes `p_max`, at whatever outage probability that gives;
-//! 7. as before, the least budget excess (reported as a power violation).
+//!    good; [`HoverRung::SenseForLastShares`]); only if not even that fits, every share is
+//!    scaled down (0.8, 0.5, 0; [`HoverRung::ScaleEveryShare`], [`HoverRung::SenseNothing`]);
+//! 6. the link alone takes `p_max`, at whatever outage probability that gives
+//!    ([`HoverRung::LinkAlone`]);
+//! 7. as before, the least budget excess (reported as a power violation;
+//!    [`HoverRung::LeastExcess`]).
 //!
 //! While flying there is no sensing: the position margin goes first, then the link takes
 //! `p_max` at the outage probability it gives.
@@ -126,49 +136,36 @@
 //! * `sense_ahead` (1, 3/4, 1/2, 1/4), `position_margins_db` (1, 0.5, 0.2, 0.05 dB, each at
 //!   most the link margin), `least_margin_db` (0.05 dB), `close_in_power_fraction` (half of
 //!   `p_max`) and `last_resort_scales` (0.8, 0.5) are the rule's steps as described above;
+//!   `share_bisections` (6: a share found to 1/64), `link_gain_bisections` (14) over
+//!   `link_gain_span` (10⁴: the link's design gain found to 10^(4/2¹⁴), 0.0024 dB) and
+//!   `lost_link_gain` (10⁶: a link that costs nothing beside the sensing) the precision and
+//!   the device of its searches, as the ladder was built;
 //!   `link_margin_db` (0.5 dB), `sensing_margin` (1.03), `usv_tolerance` (1.5 m), `hover_trust`
 //!   (0.5 m) and `arrival_speed` (4 m/s) the margins the loop was built with.
 
+mod link_design;
+mod rungs;
+
+pub use link_design::LinkDesign;
+pub use rungs::HoverRung;
+
 use crate::plan::{Mode, Plan};
-use crate::stage::beams::{Budget, ScheduledTarget, solve_slot, solve_slot_robust};
+use crate::stage::beams::{Budget, ScheduledTarget, SlotBeams, solve_slot};
 use crate::stage::flying::{FlyingStage, FlyingTrajectory};
 use crate::stage::hovering::EXCESS_PENALTY;
 use crate::stage::schedule::MAX_TARGET_CORRELATION;
 use crate::stage::usv::UsvStep;
+use link_design::{designed, margined};
 use models::array::{inner, steering};
 use models::channel::{at_altitude, on_water};
-use models::fading::{LinkBelief, noise_scaled_params};
+use models::fading::LinkBelief;
 use models::signal::{distance, mrt_beam, sensing_sinr_mrc};
 use models::thresholds::comm_power_for_distance;
 use models::{CVector, ReplannerOptions, Scenario};
 use nalgebra::Vector2;
+use rungs::{HoverSlot, Ladder, Shares};
 use std::collections::BTreeMap;
 use std::time::Instant;
-
-/// The bounds of `relaxed` (the options' `relaxed_outages`) above `eps` with the design gains
-/// `link` gives them, each
-/// gain above the last kept (from `x`, `eps`'s own): a bound whose quantile is no higher designs
-/// the same slot again (the law's quantiles saturate when it has no spread). Rule steps 3 and 4
-/// of the module documentation try them in this order; computed as they are tried.
-fn relaxed_bounds<'a>(
-    link: &'a LinkBelief,
-    relaxed: &'a [f64],
-    eps: f64,
-    x: f64,
-) -> impl Iterator<Item = (f64, f64)> + 'a {
-    let mut last = x;
-    relaxed
-        .iter()
-        .copied()
-        .filter(move |&e| e > eps)
-        .filter_map(move |e| {
-            let xe = link.gain_quantile(e);
-            (xe > last).then(|| {
-                last = xe;
-                (e, xe)
-            })
-        })
-}
 
 /// The simulator's switches of the replanner (its tuned numbers are the scenario's
 /// [`ReplannerOptions`], `[planner.replanner]`).
@@ -220,75 +217,13 @@ pub struct Command {
     pub v: BTreeMap<usize, CVector>,
     /// How the link was designed against its fading.
     pub link: LinkDesign,
+    /// The rung of the hover slot's ladder that designed the beams ([`HoverRung`]); `None`
+    /// while flying and for the offline plan's command.
+    pub rung: Option<HoverRung>,
     /// Wall-clock time of the re-solve (ms).
     pub solve_ms: f64,
     /// What happened.
     pub status: MpcStatus,
-}
-
-/// How a slot's communication beam was designed against the link's fading.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LinkDesign {
-    /// The gain `|ι|²` at which the beams meet Γ_c (with the position margin on top).
-    pub design_gain: f64,
-    /// The probability, under the belief, of the gain falling below `design_gain`: ε, or more
-    /// when `p_max` bound (rule steps 3-5 of the module documentation).
-    pub outage: f64,
-    /// The fading margin: the belief's mean gain over the design gain (dB).
-    pub margin_db: f64,
-    /// Fraction of the slot's scheduled sensing SINR kept (1: all of it).
-    pub sensing_kept: f64,
-    /// `p_max` could not cover the outage-bounded link with all of the slot's sensing.
-    pub power_bound: bool,
-    /// The hover is lengthened by this slot (rule step 3 of the module documentation): the
-    /// simulator flies the same plan slot again next, and the mission runs a slot behind the
-    /// plan from here on (see [`Mpc::extend_hover`]).
-    pub extends_hover: bool,
-    /// The link could not close in this slot even alone at `p_max` (at the belief's median
-    /// gain): the slot's power went to sensing instead (rule step 2 of the module
-    /// documentation).
-    pub link_lost: bool,
-    /// How far (m) the UAV's set-point closed in on the USV's for this slot's link
-    /// (the module documentation's *Closing in*); 0 when it did not.
-    pub closed_in: f64,
-}
-
-impl LinkDesign {
-    /// Beams designed for the gain `x` under `belief`, nothing traded.
-    fn at(belief: &LinkBelief, x: f64) -> LinkDesign {
-        LinkDesign {
-            design_gain: x,
-            outage: belief.gain_cdf(x),
-            margin_db: 10.0 * (belief.mean_gain() / x).log10(),
-            sensing_kept: 1.0,
-            power_bound: false,
-            extends_hover: false,
-            link_lost: false,
-            closed_in: 0.0,
-        }
-    }
-
-    /// Beams designed for the ε-quantile `x` of the belief: the outage probability is ε.
-    fn bounded(belief: &LinkBelief, x: f64, outage: f64) -> LinkDesign {
-        let outage = if belief.variance > 0.0 { outage } else { 0.0 };
-        LinkDesign {
-            outage,
-            ..LinkDesign::at(belief, x)
-        }
-    }
-
-    /// The offline plan's beams, designed for ι = 1.
-    pub fn offline(belief: &LinkBelief) -> LinkDesign {
-        LinkDesign::at(belief, 1.0)
-    }
-}
-
-/// A hover slot's sensing: its scheduled targets, whether this is a target's last planned slot
-/// of the hover, and each target's whole remaining requirement (linear SNR, with the margin).
-struct Shares {
-    now: Vec<ScheduledTarget>,
-    last: Vec<bool>,
-    rest: Vec<f64>,
 }
 
 /// A stage's slot range in the plan (1-based, inclusive).
@@ -486,6 +421,7 @@ impl<'a> Mpc<'a> {
             w: s.w.0.clone(),
             v: s.v.iter().map(|(k, b)| (*k, b.0.clone())).collect(),
             link: LinkDesign::offline(&LinkBelief::unit()),
+            rung: None,
             solve_ms: 0.0,
             status: MpcStatus::OpenLoop,
         }
@@ -506,7 +442,7 @@ impl<'a> Mpc<'a> {
     /// Parameters with a link margin (dB) on Γ_c and the link's noise divided by the design
     /// gain `x` (the beams then meet Γ_c at `|ι|² = x`).
     fn designed(&self, margin_db: f64, x: f64) -> models::Params {
-        noise_scaled_params(&self.margined(margin_db), x)
+        designed(&self.scenario.params, margin_db, x)
     }
 
     /// The flying beam toward the USV at `b1` from `q3`: MRT with the least power that meets
@@ -539,10 +475,7 @@ impl<'a> Mpc<'a> {
 
     /// Parameters with a link margin (dB) applied to Γ_c.
     fn margined(&self, margin_db: f64) -> models::Params {
-        let mut p = self.scenario.params.clone();
-        let snr = p.comm_snr_threshold() * 10f64.powf(margin_db / 10.0);
-        p.gamma_c = (1.0 + snr).log2();
-        p
+        margined(&self.scenario.params, margin_db)
     }
 
     /// Re-solves for slot `n` from the measured positions; `sensed` is each target's cumulative
@@ -636,13 +569,13 @@ impl<'a> Mpc<'a> {
         let designed = match span.mode {
             Mode::Flying => {
                 let (w, d) = self.flying_beam(&q3, &c.usv_target, link);
-                Some(((w, BTreeMap::new()), d))
+                Some(((w, BTreeMap::new()), d, None))
             }
             Mode::Hovering => {
                 let shares = self.schedule_at(n, n, span, sensed);
                 self.hover_beams(n, &q3, &c.usv_target, &shares, link)
                     .ok()
-                    .map(|(b, d)| ((b.w, b.v.into_iter().collect()), d))
+                    .map(|(b, d, rung)| ((b.w, b.v.into_iter().collect()), d, Some(rung)))
             }
         };
         // Sensing given up here is made up by later slots of the hover, or by lengthening it;
@@ -666,11 +599,12 @@ impl<'a> Mpc<'a> {
                 || (d.outage <= old.outage * (1.0 + 1e-9)
                     && d.sensing_kept > old.sensing_kept * (1.0 + 1e-6) + 1e-9)
         };
-        if let Some(((w, v), mut d)) = designed.filter(|(_, d)| better(d)) {
+        if let Some(((w, v), mut d, rung)) = designed.filter(|(_, d, _)| better(d)) {
             d.closed_in = delta;
             c.w = w;
             c.v = v;
             c.link = d;
+            c.rung = rung;
             c.uav_target = q1;
             c.uav_velocity = (q1 - uav) / p.slot;
         }
@@ -765,6 +699,7 @@ impl<'a> Mpc<'a> {
             w,
             v: BTreeMap::new(),
             link: design,
+            rung: None,
             solve_ms: 0.0,
             status: MpcStatus::Replanned,
         })
@@ -842,9 +777,9 @@ impl<'a> Mpc<'a> {
 
     /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
     /// the USV's radial tracking error, the link at the belief's ε-quantile, the budget treated
-    /// as hardware: when `p_max` does not cover everything, the steps of the module
-    /// documentation's rule, and only then over the budget (reported as a violation by the
-    /// simulator).
+    /// as hardware: when `p_max` does not cover everything, the rungs of the module
+    /// documentation's rule ([`HoverRung::LADDER`]), and only then over the budget (reported as
+    /// a violation by the simulator). Also says which rung served the slot.
     fn hover_beams(
         &self,
         n: usize,
@@ -852,273 +787,23 @@ impl<'a> Mpc<'a> {
         b1: &Vector2<f64>,
         shares: &Shares,
         link: &LinkBelief,
-    ) -> Result<(crate::stage::beams::SlotBeams, LinkDesign), String> {
-        let (sched, last) = (&shares.now[..], &shares.last[..]);
-        let q = Vector2::new(q3.x, q3.y);
-        let radial = (b1 - q)
-            .try_normalize(1e-9)
-            .unwrap_or(Vector2::new(1.0, 0.0));
-        let tol = self.tuning.usv_tolerance;
-        let also = [b1 + radial * tol, b1 - radial * tol];
-        let eps = self.outage();
-        let x = link.gain_quantile(eps);
-        let full = LinkDesign::bounded(link, x, eps);
-        let m0 = self.tuning.link_margin_db;
-        let requested: f64 = sched.iter().map(|t| t.sinr).sum();
-        let pm = self.designed(m0, x);
-        // Step 0: under fading, sense ahead (the module documentation's rule).
-        if self.scenario.truth.fading && last.iter().any(|&l| !l) {
-            for &f in &self.tuning.sense_ahead {
-                let ahead: Vec<ScheduledTarget> = sched
-                    .iter()
-                    .zip(last)
-                    .zip(&shares.rest)
-                    .map(|((t, &is_last), &rest)| ScheduledTarget {
-                        sinr: if is_last {
-                            t.sinr
-                        } else {
-                            t.sinr + f * (rest - t.sinr).max(0.0)
-                        },
-                        ..*t
-                    })
-                    .collect();
-                if let Ok(b) = solve_slot(&pm, q3, b1, &ahead, Budget::Hard) {
-                    return Ok((b, full));
-                }
-            }
-        }
-        // Step 1: the position margins, robust first, with all the sensing.
-        if let Ok(b) = solve_slot_robust(&pm, q3, b1, &also, sched, Budget::Hard) {
-            return Ok((b, full));
-        }
-        for &margin in &self.tuning.position_margins_db {
-            let pmm = self.designed(margin.min(m0), x);
-            if let Ok(b) = solve_slot(&pmm, q3, b1, sched, Budget::Hard) {
-                return Ok((b, full));
-            }
-        }
-        let m_low = self.least_margin_db();
-        // The slot's sensing with target k's share scaled by `f(k is in its last slot)`.
-        let scaled = |f: &dyn Fn(bool) -> f64| -> Vec<ScheduledTarget> {
-            sched
-                .iter()
-                .zip(last)
-                .map(|(t, &is_last)| ScheduledTarget {
-                    sinr: t.sinr * f(is_last),
-                    ..*t
-                })
-                .filter(|t| t.sinr > 0.0)
-                .collect()
+    ) -> Result<(SlotBeams, LinkDesign, HoverRung), String> {
+        let slot = HoverSlot {
+            params: &self.scenario.params,
+            tuning: &self.tuning,
+            fading: self.scenario.truth.fading,
+            learns_channel: self.learns_channel(),
+            may_extend: self.may_extend(n),
+            may_repeat: self.may_repeat(n),
+            uav: *q3,
+            usv: *b1,
+            shares,
+            link,
+            eps: self.outage(),
         };
-        // The design of a traded slot: beams for the gain `x`, the `e`-quantile when known.
-        let traded = |b: crate::stage::beams::SlotBeams,
-                      less: &[ScheduledTarget],
-                      x: f64,
-                      e: Option<f64>|
-         -> (crate::stage::beams::SlotBeams, LinkDesign) {
-            let kept: f64 = less.iter().map(|t| t.sinr).sum();
-            let mut d = match e {
-                Some(e) => LinkDesign::bounded(link, x, e),
-                None => LinkDesign::at(link, x),
-            };
-            d.sensing_kept = if requested > 0.0 {
-                kept / requested
-            } else {
-                1.0
-            };
-            d.power_bound = true;
-            (b, d)
-        };
-        let pmm = self.designed(m_low, x);
-        // The shares `share(f)` of the largest fraction `f` (to 1/64) that fits beside the link
-        // of `params`, and their beams, when the shares at `f = 0` fit; by bisection.
-        type Fit = (Vec<ScheduledTarget>, crate::stage::beams::SlotBeams);
-        let largest =
-            |share: &dyn Fn(f64) -> Vec<ScheduledTarget>, params: &models::Params| -> Option<Fit> {
-                let fit = |f: f64| {
-                    let less = share(f);
-                    solve_slot(params, q3, b1, &less, Budget::Hard)
-                        .ok()
-                        .map(|b| (less, b))
-                };
-                let mut best = fit(0.0)?;
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                for _ in 0..6 {
-                    let mid = 0.5 * (lo + hi);
-                    match fit(mid) {
-                        Some(found) => (lo, best) = (mid, found),
-                        None => hi = mid,
-                    }
-                }
-                Some(best)
-            };
-        // The slot given up by the link: it senses all it can instead (every target up to
-        // its whole remaining requirement; the link's constraint at a gain 10⁶ times the
-        // nominal one costs nothing), and where a target in its last slot is left short, the
-        // hover is lengthened if it may be.
-        let median = link.gain_quantile(0.5);
-        let sense_instead = || -> Option<(crate::stage::beams::SlotBeams, LinkDesign)> {
-            let ahead = |f: f64| -> Vec<ScheduledTarget> {
-                sched
-                    .iter()
-                    .zip(&shares.rest)
-                    .map(|(t, &rest)| ScheduledTarget {
-                        sinr: f * rest.max(t.sinr),
-                        ..*t
-                    })
-                    .filter(|t| t.sinr > 0.0)
-                    .collect()
-            };
-            let free = self.designed(m_low, 1e6);
-            let whole = ahead(1.0);
-            let (most, beams, short) = match solve_slot(&free, q3, b1, &whole, Budget::Hard) {
-                Ok(b) => (whole, b, false),
-                Err(_) => {
-                    let (most, b) = largest(&ahead, &free)?;
-                    (most, b, true)
-                }
-            };
-            let (beams, mut d) = traded(beams, &most, median, None);
-            d.outage = 1.0;
-            d.link_lost = true;
-            d.extends_hover = short && last.iter().any(|&l| l) && self.may_extend(n);
-            Some((beams, d))
-        };
-        // The link is lost in this slot: not even alone at `p_max` does it close at the
-        // belief's median gain. Then the slot senses instead: the later slots have that much
-        // less to do.
-        if solve_slot(&self.designed(m_low, median), q3, b1, &[], Budget::Hard).is_err()
-            && let Some(found) = sense_instead()
-        {
-            return Ok(found);
-        }
-        // Step 2: defer the shares that later slots make up, as little as fits.
-        let defer = |f: f64| scaled(&|is_last| if is_last { 1.0 } else { f });
-        if let Some((less, b)) = largest(&defer, &pmm) {
-            return Ok(traded(b, &less, x, Some(eps)));
-        }
-        // Step 3: in the hover's last slot, lengthen it by a slot rather than relax the link:
-        // the last shares are deferred too, as little as fits, and the repeated slot makes
-        // them up.
-        // When not even the link alone closes at ε, the link is designed for the least relaxed
-        // outage bound at which it closes alone, and what sensing fits beside it stays: the
-        // repeated slot makes the rest up, so the link need not give way to the last shares.
-        if last.iter().any(|&l| l) && self.may_repeat(n) {
-            let all = |f: f64| scaled(&|_| f);
-            let lengthened = |e: f64, xe: f64, params: &models::Params| {
-                largest(&all, params).map(|(less, b)| {
-                    let (b, mut d) = traded(b, &less, xe, Some(e));
-                    d.extends_hover = true;
-                    (b, d)
-                })
-            };
-            if let Some(found) = lengthened(eps, x, &pmm) {
-                return Ok(found);
-            }
-            // Relaxed bounds only where the loop learns the channel (see `learns_channel`).
-            if self.learns_channel() {
-                for (e, xe) in relaxed_bounds(link, &self.tuning.relaxed_outages, eps, x) {
-                    if let Some(found) = lengthened(e, xe, &self.designed(m_low, xe)) {
-                        return Ok(found);
-                    }
-                }
-            }
-        }
-        // Step 4: relax the link's outage probability, keeping the last shares.
-        let last_only = scaled(&|is_last| if is_last { 1.0 } else { 0.0 });
-        let (mut relaxed, mut relaxed_eps) = (x, eps);
-        for (e, xe) in relaxed_bounds(link, &self.tuning.relaxed_outages, eps, x) {
-            (relaxed, relaxed_eps) = (xe, e);
-            let pe = self.designed(m_low, relaxed);
-            if let Ok(b) = solve_slot(&pe, q3, b1, &last_only, Budget::Hard) {
-                return Ok(traded(b, &last_only, relaxed, Some(e)));
-            }
-        }
-        // Step 4, last: the link takes the power the last shares leave: the least design gain
-        // that fits (the most link power), by bisection in log gain between `relaxed`, which
-        // does not fit, and 10⁴ times it (to a factor 10^(4/2¹⁴), 0.0024 dB).
-        let fits = |g: f64| solve_slot(&self.designed(m_low, g), q3, b1, &last_only, Budget::Hard);
-        let (mut lo, mut hi) = (relaxed, relaxed * 1e4);
-        if let Ok(mut best) = fits(hi) {
-            for _ in 0..14 {
-                let mid = (lo * hi).sqrt();
-                match fits(mid) {
-                    Ok(b) => (hi, best) = (mid, b),
-                    Err(_) => lo = mid,
-                }
-            }
-            return Ok(traded(best, &last_only, hi, None));
-        }
-        // Step 5: the last shares alone exceed what `p_max` leaves the link even at 0.99: the
-        // slot is given to sensing (a target short is for good, while the link is lost in
-        // this slot but for a chance under 1%), and the hover lengthened for the rest if it
-        // may be; only if not even that fits, every share is scaled, the last ones too, the
-        // link at the most relaxed bound.
-        if last.iter().any(|&l| l)
-            && let Some(found) = sense_instead()
-        {
-            return Ok(found);
-        }
-        let pe = self.designed(m_low, relaxed);
-        for &scale in &self.tuning.last_resort_scales {
-            let less = scaled(&|_| scale);
-            if let Ok(b) = solve_slot(&pe, q3, b1, &less, Budget::Hard) {
-                return Ok(traded(b, &less, relaxed, Some(relaxed_eps)));
-            }
-        }
-        if let Ok(b) = solve_slot(&pe, q3, b1, &[], Budget::Hard) {
-            return Ok(traded(b, &[], relaxed, Some(relaxed_eps)));
-        }
-        // Step 6: the link alone at p_max. Its power is inversely proportional to the design
-        // gain, so the gain that takes exactly p_max is `relaxed` times the power it needs at
-        // `relaxed` over p_max.
-        let p = &self.scenario.params;
-        if let Ok(b) = solve_slot(
-            &self.designed(m_low, relaxed),
-            q3,
-            b1,
-            &[],
-            Budget::Soft {
-                penalty: EXCESS_PENALTY,
-            },
-        ) && b.power > 0.0
-        {
-            let fit = relaxed * b.power / p.p_max;
-            let pf = self.designed(m_low, fit);
-            if let Ok(b) = solve_slot(
-                &pf,
-                q3,
-                b1,
-                &[],
-                Budget::Soft {
-                    penalty: EXCESS_PENALTY,
-                },
-            ) && b.power <= p.p_max * (1.0 + 1e-6)
-            {
-                return Ok(traded(b, &[], fit, None));
-            }
-        }
-        // Step 7: the least excess over the budget.
-        let pm = self.designed(m_low, x);
-        solve_slot(
-            &pm,
-            q3,
-            b1,
-            sched,
-            Budget::Soft {
-                penalty: EXCESS_PENALTY,
-            },
-        )
-        .map(|b| {
-            (
-                b,
-                LinkDesign {
-                    power_bound: true,
-                    ..full
-                },
-            )
-        })
-        .map_err(|e| format!("P6 slot {n}: {e}"))
+        Ladder::new(&slot)
+            .design()
+            .map_err(|e| format!("P6 slot {n}: {e}"))
     }
 
     /// Re-designs the beams of a command for where the vehicles are *predicted* to be at the
@@ -1146,10 +831,11 @@ impl<'a> Mpc<'a> {
             }
             Mode::Hovering => {
                 let shares = self.schedule_at(n, n, span, sensed);
-                if let Ok((b, design)) = self.hover_beams(n, &q3, &usv, &shares, link) {
+                if let Ok((b, design, rung)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
                     command.link = design;
+                    command.rung = Some(rung);
                 }
             }
         }
@@ -1214,7 +900,7 @@ impl<'a> Mpc<'a> {
         }
         let b1 = self.keep_clear(path[1]);
         let shares = self.schedule_at(n, n, span, sensed);
-        let (beams, design) = self.hover_beams(n, &q3, &b1, &shares, link)?;
+        let (beams, design, rung) = self.hover_beams(n, &q3, &b1, &shares, link)?;
         self.prices.insert(n, beams.usv_gradient);
         Ok(Command {
             uav_velocity: (q - uav) / dt,
@@ -1224,6 +910,7 @@ impl<'a> Mpc<'a> {
             w: beams.w,
             v: beams.v.into_iter().collect(),
             link: design,
+            rung: Some(rung),
             solve_ms: 0.0,
             status: MpcStatus::Replanned,
         })
