@@ -655,7 +655,7 @@ fn drain_buffer(
         });
         records.push(SlotRecord {
             n: t,
-            inserted: true,
+            inserted: false,
             mode: Mode::Hovering,
             planned_uav: scenario.end,
             realized_uav: now.uav,
