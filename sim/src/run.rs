@@ -272,7 +272,8 @@ pub struct RunSummary {
     pub targets: Vec<TargetOutcome>,
     /// Slots that fell back to the offline plan.
     pub fallbacks: usize,
-    /// Final UAV and USV distance to the end point (m).
+    /// Final UAV and USV distance to the end point (m), at the last slot before the end
+    /// point's drain slots.
     pub end_error_m: [f64; 2],
     /// Replan times (ms).
     pub replan_ms: Timing,
@@ -880,7 +881,8 @@ fn summarize(
             met: sensed[k] >= required * (1.0 - 1e-6),
         })
         .collect();
-    let last = records.last();
+    // Where the mission arrived: the last slot before the end point's drain slots.
+    let last = records.iter().rev().find(|r| !r.drain);
     let count = |f: &dyn Fn(&SlotRecord) -> bool| records.iter().filter(|r| f(r)).count();
     RunSummary {
         scenario: scenario.name.clone(),
