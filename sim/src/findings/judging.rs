@@ -1,8 +1,8 @@
 //! How a row is judged, whatever its statement: the trend tests ([`rises`], [`falls`],
 //! [`flat`], [`exceeds`]) with their tolerances, and the [`verdict`] over the layouts (the
 //! statement true of the mean and of more than half the layouts). [`Samples`] draws a row's
-//! per-layout numbers from what was measured; each row says what it samples and states
-//! ([`super::ROWS`]).
+//! per-layout numbers from what was measured; each row (`rows`) says what it samples and
+//! states.
 
 use super::measured::{Measured, PlanStats};
 use crate::sweep::{Study, Values};

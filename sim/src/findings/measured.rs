@@ -1,6 +1,6 @@
 //! What the study measures, as data: the figures of one verified plan ([`PlanStats`]) and, per
-//! array, those of every comparison and sweep point ([`Measured`]). The execution fills it in
-//! ([`super::measure`]); the judging and the files read it, so rows are judged without planning.
+//! array, those of every comparison and sweep point ([`Measured`]). The execution (`measure`)
+//! fills it in; the judging and the files read it, so rows are judged without planning.
 
 use crate::sweep::Study;
 use models::Scenario;
