@@ -1,9 +1,9 @@
 //! A thin builder over Clarabel so that each subproblem reads like its equation.
 //!
-//! Clarabel solves `min ½xᵀPx + qᵀx  s.t.  Ax + s = b, s ∈ K`. Here a problem is built from named
-//! variable blocks and constraints on *affine expressions*: `soc([t, x1, x2])` means
-//! `t ≥ ‖(x1, x2)‖`, `power(α, [x, y, z])` means `x^α y^(1−α) ≥ |z|`, `nonneg(e)` means `e ≥ 0`,
-//! `zero(e)` means `e = 0`. A cone constraint on `e(x) = cᵀx + d` becomes the row `−cᵀ` with
+//! Clarabel solves `min ½xᵀPx + qᵀx  s.t.  Ax + s = b, s ∈ K`. Here a problem is built from
+//! variable blocks (named at the call site, so that a subproblem reads like its equation) and
+//! constraints on *affine expressions*: `soc([t, x1, x2])` means `t ≥ ‖(x1, x2)‖`,
+//! `nonneg(e)` means `e ≥ 0`, `zero(e)` means `e = 0`. A cone constraint on `e(x) = cᵀx + d` becomes the row `−cᵀ` with
 //! `b = d`, so that `s = b − Ax = e(x)`.
 //!
 //! A solve that does not reach `Solved` (or `AlmostSolved`, reduced accuracy) is an error value
@@ -123,14 +123,12 @@ enum Cone {
     Zero,
     Nonneg,
     Soc(usize),
-    Power(f64),
 }
 
 /// A conic program under construction.
 #[derive(Default)]
 pub struct Problem {
     n: usize,
-    names: Vec<(String, usize, usize)>,
     p: Vec<(usize, usize, f64)>,
     q: Vec<f64>,
     rows: Vec<Affine>,
@@ -147,10 +145,6 @@ pub struct Solution {
     pub x: Vec<f64>,
     /// Objective `½xᵀPx + qᵀx` (without constants the caller kept aside).
     pub objective: f64,
-    /// Clarabel's status (`Solved` or `AlmostSolved`).
-    pub status: SolverStatus,
-    /// Interior-point iterations.
-    pub iterations: u32,
     /// Dual variables of every constraint row, in insertion order.
     pub duals: Vec<f64>,
 }
@@ -179,36 +173,18 @@ impl Problem {
         self.tolerance = Some((gap, feas, reg));
     }
 
-    /// Adds a block of `len` scalar variables named `name`; returns their indices.
-    pub fn vars(&mut self, name: &str, len: usize) -> Vec<Var> {
+    /// Adds a block of `len` scalar variables; returns their indices. `_name` says at the call
+    /// site what the block is (the builder keeps no names).
+    pub fn vars(&mut self, _name: &str, len: usize) -> Vec<Var> {
         let start = self.n;
         self.n += len;
         self.q.resize(self.n, 0.0);
-        self.names.push((name.to_string(), start, len));
         (start..start + len).collect()
     }
 
     /// Adds one scalar variable.
     pub fn var(&mut self, name: &str) -> Var {
         self.vars(name, 1)[0]
-    }
-
-    /// Number of variables.
-    pub fn len(&self) -> usize {
-        self.n
-    }
-
-    /// Whether the problem has no variables.
-    pub fn is_empty(&self) -> bool {
-        self.n == 0
-    }
-
-    /// Name of the block a variable belongs to (for diagnostics).
-    pub fn name_of(&self, x: Var) -> &str {
-        self.names
-            .iter()
-            .find(|(_, s, l)| (*s..s + l).contains(&x))
-            .map_or("?", |(n, _, _)| n.as_str())
     }
 
     /// Adds `e` to the objective (its constant is dropped).
@@ -284,13 +260,6 @@ impl Problem {
         self.rotated_soc(v(a), t, vec![l]);
     }
 
-    /// `x^α y^(1−α) ≥ |z|`, `x, y ≥ 0`, `0 < α < 1`.
-    pub fn power(&mut self, alpha: f64, x: Affine, y: Affine, z: Affine) {
-        self.push(x, Cone::Power(alpha));
-        self.push(y, Cone::Soc(0));
-        self.push(z, Cone::Soc(0));
-    }
-
     /// Number of constraint rows.
     pub fn rows(&self) -> usize {
         self.rows.len()
@@ -344,10 +313,6 @@ impl Problem {
                 Cone::Soc(k) => {
                     cones.push(SupportedConeT::SecondOrderConeT(k));
                     r += k;
-                }
-                Cone::Power(alpha) => {
-                    cones.push(SupportedConeT::PowerConeT(alpha));
-                    r += 3;
                 }
             }
         }
@@ -411,8 +376,6 @@ impl Problem {
             SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(Solution {
                 x: sol.x.clone(),
                 objective: sol.obj_val,
-                status: sol.status,
-                iterations: sol.iterations,
                 duals: sol.z.clone(),
             }),
             status => Err(SolveError::Status {
@@ -479,21 +442,6 @@ mod tests {
         p.rotated_soc(v(t), c(2.0), vec![v(x)]);
         let s = p.solve().unwrap();
         assert!((s.get(t) - 4.5).abs() < 1e-5, "{}", s.get(t));
-    }
-
-    #[test]
-    fn power_cone() {
-        // max z s.t. x^0.25 y^0.75 ≥ |z|, x + y = 4  →  x = 1, y = 3, z = 3^0.75.
-        let mut p = Problem::new();
-        let x = p.var("x");
-        let y = p.var("y");
-        let z = p.var("z");
-        p.minimize(&-v(z));
-        p.power(0.25, v(x), v(y), v(z));
-        p.zero(v(x) + v(y) - 4.0);
-        let s = p.solve().unwrap();
-        assert!((s.get(z) - 3f64.powf(0.75)).abs() < 1e-5);
-        assert!((s.get(x) - 1.0).abs() < 1e-3, "{}", s.get(x));
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The planner of the ISAC UAV-USV inspection paper: hover-point selection (Section III),
 //! stage optimization (Section IV), the baselines and the independent constraint verifier.
 //!
-//! Every convex subproblem goes through Clarabel via the thin builder in [`conic`].
+//! Every convex subproblem goes through Clarabel via a thin builder (the crate-private `conic`
+//! module; its [`SolveError`] is public).
 //!
 //! The entry points: [`plan()`] (the paper's method: hover points, their order, then every stage;
 //! [`plan_with`] with other [`PlannerOptions`] than the scenario's, [`plan_with_progress`]
@@ -29,23 +30,25 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod baseline;
-pub mod conic;
+pub(crate) mod baseline;
+pub(crate) mod conic;
 pub mod hover;
 pub mod mission;
 pub mod mpc;
 pub mod plan;
 pub mod progress;
 mod queue;
-pub mod sca;
+pub(crate) mod sca;
 pub mod stage;
 #[cfg(test)]
 mod testing;
 pub mod verify;
 
 pub use baseline::{plan_method, plan_method_with_progress};
+pub use conic::SolveError;
 pub use hover::{HoverPlan, plan_hover};
 pub use mission::{Mission, PlanError, plan, plan_with, plan_with_progress};
 pub use models::{MissionOptions, OptionsError, PlannerOptions, ReplannerOptions, SearchOptions};
 pub use plan::{Method, Plan};
+pub use sca::{ScaReport, StopReason};
 pub use verify::{VerifyReport, verify};

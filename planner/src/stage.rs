@@ -3,7 +3,9 @@
 pub mod beams;
 pub mod flying;
 pub mod hovering;
-pub mod schedule;
+pub(crate) mod schedule;
+
+pub use schedule::NeedMoreSlots;
 pub mod usv;
 
 /// Extra clearance (m) the planner keeps from every obstacle's safety circle, so that the

@@ -12,7 +12,8 @@
 //!   one), exact, no approximation;
 //! * the induced-power term uses the paper's ξ trick (xi2)–(hov7): `U1 ξ[n]` with
 //!   `1/ξ² ≤ ξ² + ‖v[n]‖²/v0²`, the right-hand side replaced by its first-order lower bound at the
-//!   previous iterate (`ξ² g ≥ 1`), the parasite term `‖v‖³` by [`Problem::cube_le`] (second-order cones);
+//!   previous iterate (`ξ² g ≥ 1`), the parasite term `‖v‖³` by two rotated second-order
+//!   cones (`conic::Problem::cube_le`);
 //! * the current is taken to first order around the previous iterate's USV positions,
 //!   `v_w(b) ≈ v_w(b⁰) + J(b⁰)(b − b⁰)` (a Gauss-Newton model of (h111): still a convex
 //!   quadratic, exact in value and slope at `b⁰`). Holding it constant instead, as the paper
@@ -24,8 +25,8 @@
 //!   `v_usv_max`;
 //! * speed limits (p18h) are second-order cones.
 //!
-//! The shared SCA loop ([`crate::sca`]) accepts steps by line search on the true energy plus the
-//! exact penalties, so the merit never increases.
+//! The shared SCA loop (the crate-private `sca` module) accepts steps by line search on the
+//! true energy plus the exact penalties, so the merit never increases.
 
 use crate::conic::{Problem, SolveError, Var, c, v};
 use crate::sca::{ScaReport, blend_points};
