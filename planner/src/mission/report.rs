@@ -69,11 +69,13 @@ pub struct CandidateReport {
 }
 
 /// One line: chosen mark, label, hover points, P3's estimate, the probed figure and the plan's
-/// energy or its error (`sim plan` lists the candidates so).
+/// energy, its error, or why it was skipped (`sim plan` lists the candidates so).
 impl std::fmt::Display for CandidateReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let result = match (&self.energy_kj, &self.error) {
             (Some(e), _) => format!("{e:8.2} kJ"),
+            // A candidate skipped before its stages (`PlanError::Skipped`) did not fail.
+            (None, Some(err)) if err.starts_with("skipped: ") => err.clone(),
             (None, Some(err)) => format!("failed: {err}"),
             (None, None) => String::new(),
         };
