@@ -1,5 +1,5 @@
 //! The full plan of the paper's method: hover-point selection (Section III, the candidates of
-//! [`crate::hover::search`]), then every stage (Section IV): P4 for each flying stage, P5 (P6
+//! `hover::search`), then every stage (Section IV): P4 for each flying stage, P5 (P6
 //! beams + P7 USV) for each hover, assembled slot by slot.
 //!
 //! One part per file: `ranking` (which candidates' stages are planned, in which order and
@@ -28,7 +28,7 @@ pub use stages::{plan_stages, plan_stages_capped};
 use models::{PlannerOptions, Scenario};
 
 /// Plans a scenario with the paper's method: the stages of every candidate hover plan
-/// ([`crate::hover::search`]) are optimized (in parallel) and the complete plan of least energy
+/// (`hover::search`) are optimized (in parallel) and the complete plan of least energy
 /// is kept; the others are reported in [`Mission::candidates`]. The search, the ranking and the
 /// stages' last resort are tuned by the scenario's options ([`models::PlannerChoices::options`],
 /// its `[planner.search]` and `[planner.mission]` tables): [`plan_with`] with them.

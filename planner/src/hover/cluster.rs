@@ -212,9 +212,10 @@ pub fn family(
 /// `clustering` with its single-target clusters kept and the targets of its other clusters
 /// clustered again: [`cluster_with_capacity`] on those targets for every count from one below
 /// to one above its number of clusters of several targets and every capacity from the least
-/// that fits to `capacity` (at most Z), where it covers. Distinct partitions other than `clustering`'s, in that
-/// order. (A neighbourhood of the search, [`super::search`]: the family clusters every target
-/// at once, so a target served alone moves every other cluster of its member.)
+/// that fits to `capacity` (at most Z), where it covers. Distinct partitions other than
+/// `clustering`'s, in that order. (A neighbourhood of the search, `hover::search`: the family
+/// clusters every target at once, so a target served alone moves every other cluster of its
+/// member.)
 pub fn redrawn(
     params: &Params,
     targets: &[Vector2<f64>],

@@ -125,7 +125,7 @@ pub fn candidates(
     }
 }
 
-/// Hover-point selection of the proposed method (Section III) on a scenario: [`select`] with
+/// Hover-point selection of the proposed method (Section III) on a scenario: `select` with
 /// the scenario's current.
 pub fn plan_hover(scenario: &Scenario, options: &HoverOptions) -> Result<HoverPlan, RefineError> {
     select(scenario, &scenario.current, options)

@@ -61,7 +61,7 @@ pub enum PlanError {
         /// The cheaper plan's energy (kJ).
         cap_kj: f64,
     },
-    /// A candidate with a hover that P6 alone meets at no length up to [`PROBE_MAX_EXTRA`]
+    /// A candidate with a hover that P6 alone meets at no length up to `PROBE_MAX_EXTRA`
     /// more slots, skipped because another plan is complete at no more than its figure, with a
     /// figure no more than it either.
     #[error(

@@ -56,7 +56,7 @@ pub struct CandidateReport {
     /// P3's estimate χ_Δ (kJ).
     pub estimate_kj: f64,
     /// P3's estimate plus the hover slots the P6 probe adds
-    /// ([`crate::hover::probe::probe_extra_slots`]) at hover power (kJ): the figure candidates
+    /// (`hover::probe::probe_extra_slots`) at hover power (kJ): the figure candidates
     /// are ranked and skipped by; `None` when P3's estimate alone was enough to skip the
     /// candidate (probing only adds).
     pub probed_kj: Option<f64>,

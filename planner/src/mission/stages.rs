@@ -104,7 +104,7 @@ enum Solved {
 /// planned so far plus a lower bound on the rest (with the hover being lengthened at hover
 /// power) exceeds `cap_j` (J); skipped ([`SkipRule::BoundAbove`]) where the bound on the whole
 /// plan already does, before any stage is solved. `probed` are the slots each hover starts
-/// with, when known: [`probe_extra_slots`] of `hover`, one shorter where P5 meets the budget
+/// with, when known: `probe_extra_slots` of `hover`, one shorter where P5 meets the budget
 /// there. A hover is lengthened by at most `options.max_extra_hover_slots`.
 ///
 /// Given the hover plan every stage's end points are fixed, so without a cap the stages are
