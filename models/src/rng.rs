@@ -30,6 +30,16 @@ pub fn unit(z: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// A standard normal draw keyed by `(seed, a, b)` (two [`mix`]es and Box-Muller): the
+/// simulator's measurement noise and the link's fading, so that runs do not depend on thread
+/// scheduling.
+pub fn normal(seed: u64, a: u64, b: u64) -> f64 {
+    let u1 = (mix(seed ^ mix(a ^ mix(b))) >> 11) as f64 + 0.5;
+    let u2 = (mix(seed ^ mix(a ^ mix(b ^ 0x5555))) >> 11) as f64;
+    let scale = (1u64 << 53) as f64;
+    (-2.0 * (u1 / scale).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2 / scale).cos()
+}
+
 /// SplitMix64 as a sequence: `SplitMix64(seed)` yields `mix(seed)`, `mix(seed + GAMMA)`, ...
 /// The field is the state.
 #[derive(Debug, Clone, PartialEq, Eq)]

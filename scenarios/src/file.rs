@@ -194,7 +194,7 @@ fn resolve(
     let (parent_file, parent_text, parent_dir): (String, String, Option<PathBuf>) = if let Some(
         text,
     ) =
-        crate::builtin::builtin_text(&parent)
+        crate::texts::builtin_text(&parent)
     {
         (format!("builtin:{parent}"), text.to_string(), None)
     } else if let Origin::File { dir } = origin
@@ -213,7 +213,7 @@ fn resolve(
     } else {
         return Err(invalid(format!(
             "extends = \"{parent}\": neither a built-in scenario ({}) nor a file next to this one",
-            crate::builtin::builtin_names().join(", ")
+            crate::texts::builtin_names().join(", ")
         )));
     };
     let parent_table: toml::Table =

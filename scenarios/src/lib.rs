@@ -33,6 +33,7 @@ pub mod error;
 pub mod file;
 pub mod layout;
 pub mod monte_carlo;
+mod texts;
 
 pub use builtin::{all_builtin, builtin, builtin_names};
 pub use error::LoadError;

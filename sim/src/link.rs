@@ -7,8 +7,8 @@
 //! i.i.d. Rician draws the simulator made before the process had memory (the same seed mixing,
 //! `truth.seed ^ 0xF00D`).
 
-use crate::run::normal;
 use models::fading::{ChannelState, LinkBelief, LinkModel};
+use models::rng::normal;
 use models::{Scenario, Truth};
 use num_complex::Complex64;
 

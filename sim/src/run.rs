@@ -17,7 +17,7 @@ use crate::world::{State, World, WorldOptions};
 use models::LinkBelief;
 use models::array::power;
 use models::channel::{at_altitude, comm_channel};
-use models::rng::mix;
+use models::rng::normal;
 use models::signal::{flying_snr, hovering_comm_sinr, rate, sensing_sinr_mrc};
 use models::uav_power::uav_propulsion_power;
 use models::usv_energy::usv_slot_energy;
@@ -75,15 +75,6 @@ impl Default for RunOptions {
 /// out, so the margin has to exceed the noise, and the USV's tracking error in a slot of gusts
 /// on top of it (10/3 left three of 400 runs, seeds 1 and 2, up to 0.45 m inside a circle).
 pub const OBSTACLE_NOISE_SIGMAS: f64 = 5.0;
-
-/// A deterministic standard normal draw for `(seed, a, b)` (SplitMix64 and Box-Muller), so that
-/// runs do not depend on thread scheduling.
-pub fn normal(seed: u64, a: u64, b: u64) -> f64 {
-    let u1 = (mix(seed ^ mix(a ^ mix(b))) >> 11) as f64 + 0.5;
-    let u2 = (mix(seed ^ mix(a ^ mix(b ^ 0x5555))) >> 11) as f64;
-    let scale = (1u64 << 53) as f64;
-    (-2.0 * (u1 / scale).ln()).sqrt() * (2.0 * std::f64::consts::PI * u2 / scale).cos()
-}
 
 /// One slot, planned and realized.
 #[derive(Debug, Clone, PartialEq, Serialize)]

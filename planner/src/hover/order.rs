@@ -13,6 +13,7 @@
 //! Appendix A ([`super::mtz`]) and the DFJ branch and cut ([`super::dfj`]) on the same matrix;
 //! the local search is measured against the latter up to 60 nodes.
 
+pub use super::order_search::path_cost;
 use models::uav_power::{max_range_speed, uav_propulsion_power};
 use models::{CurrentField, Params};
 use nalgebra::Vector2;
@@ -159,11 +160,6 @@ pub fn cost_matrix(
         }
     }
     cost
-}
-
-/// Cost of a node sequence.
-pub fn path_cost(cost: &[Vec<f64>], sequence: &[usize]) -> f64 {
-    sequence.windows(2).map(|w| cost[w[0]][w[1]]).sum()
 }
 
 /// Orders `centroids` between `start` and `end`.

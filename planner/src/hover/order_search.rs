@@ -22,8 +22,12 @@
 //! instances of 17-60 nodes, against optima computed by the exact solver of [`super::dfj`]:
 //! see that module's tests.
 
-use super::order::path_cost;
 use models::rng::SplitMix64 as Rng;
+
+/// Cost of a node sequence on `cost`.
+pub fn path_cost(cost: &[Vec<f64>], sequence: &[usize]) -> f64 {
+    sequence.windows(2).map(|w| cost[w[0]][w[1]]).sum()
+}
 
 /// Candidate predecessors (and successors) kept per node.
 const NEIGHBOURS: usize = 12;
