@@ -59,6 +59,31 @@ fn a_search_that_refines_no_clustering_plans_one_hover_point_per_target() {
 }
 
 #[test]
+fn a_scenario_files_planner_table_reaches_the_search() {
+    // `paper-default` from a file whose `[planner.search]` leaves no room for clusterings: only
+    // one hover point per target is planned, where the defaults refine clusters too.
+    let text = "name = \"narrow\"\nextends = \"paper-default\"\n\
+                [planner.search]\nmax_refined = 0\nunprobed_refined = 0\n";
+    let def = scenarios::load_str(text, "narrow.toml", std::path::Path::new(".")).unwrap();
+    assert_eq!(def.scenario.planner.options.search.max_refined, 0);
+    assert_eq!(def.scenario.planner.options.search.unprobed_refined, 0);
+    let default = plan(&scenarios::builtin("paper-default").unwrap().scenario).unwrap();
+    assert!(
+        default.candidates.iter().any(|c| !one_per_target(&c.label)),
+        "the default search refines clusters on paper-default: {:#?}",
+        default.candidates
+    );
+    let narrow = plan(&def.scenario).unwrap();
+    assert!(
+        narrow.candidates.iter().all(|c| one_per_target(&c.label)),
+        "{:#?}",
+        narrow.candidates
+    );
+    assert_eq!(narrow.plan.hover_points.len(), def.scenario.targets.len());
+    assert!(planner::verify(&def.scenario, &narrow.plan).ok());
+}
+
+#[test]
 fn an_option_out_of_range_is_refused_before_planning() {
     let s = scenarios::builtin("wave3").unwrap().scenario;
     let mut options = PlannerOptions::default();
