@@ -50,6 +50,20 @@ use models::{CurrentField, Scenario, SearchOptions};
 use screen::Screen;
 use std::time::Instant;
 
+/// [`candidates`] of `scenario` with the default hover options, its own search options and no
+/// progress: what the unit tests of the steps and of the mission search.
+#[cfg(test)]
+pub(crate) fn scenario_candidates(scenario: &Scenario) -> Vec<Candidate> {
+    candidates(
+        scenario,
+        &scenario.current,
+        &HoverOptions::default(),
+        &scenario.planner.options.search,
+        &Silent,
+    )
+    .unwrap()
+}
+
 /// The candidates of the proposed method (the five steps of the module documentation), P3
 /// refined, in increasing order of P3's estimate; duplicates removed. Each step is reported to
 /// `progress` as a phase.

@@ -149,7 +149,6 @@ mod tests {
     use crate::hover::plan::HoverOptions;
     use crate::hover::probe::{probe_extra_slots, probed_figure};
     use crate::mission::testing::horizontal;
-    use crate::progress::Silent;
     use std::time::Instant;
 
     #[test]
@@ -207,14 +206,7 @@ mod tests {
         // that P6 alone meets at no probed length; P5 meets some at the planned length and
         // some only a few slots longer.
         let s = horizontal(2, 1, 1.0);
-        let list = crate::hover::search::candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &s.planner.options.search,
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         let params = hover_params(&s);
         let per_slot = s.params.slot * s.params.hover_power();
         let most = s.planner.options.mission.max_extra_hover_slots;

@@ -73,9 +73,6 @@ pub(super) fn refine_again(cx: &Context, refined: &[Refined]) -> Vec<Refinement>
 mod tests {
     use super::*;
     use crate::hover::plan::check_hover_plan;
-    use crate::hover::search::candidates;
-    use crate::progress::Silent;
-    use models::SearchOptions;
 
     #[test]
     fn step_five_refines_again_with_the_hover_lengths_p6_needs() {
@@ -84,14 +81,7 @@ mod tests {
         let mut s = crate::testing::paper_default_layout(3);
         s.params.gamma_c = 10.0;
         s.params.gamma_s_total_db = 10.0;
-        let list = candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &SearchOptions::default(),
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         let suffix = ", P3 again with P6's hover lengths";
         let again: Vec<&Candidate> = list.iter().filter(|c| c.label.ends_with(suffix)).collect();
         assert!(!again.is_empty(), "step 5 ran");

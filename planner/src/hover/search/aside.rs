@@ -220,11 +220,6 @@ fn aside_clusterings(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::hover::plan::HoverOptions;
-    use crate::hover::search::candidates;
-    use crate::progress::Silent;
-
     #[test]
     fn the_held_clusterings_of_a_smaller_z_are_refined_where_held_clusters_come_near() {
         // Horizontal `paper-default` at Γ_s = 5 dB (`tighter_margin`'s case): at Z = 3 the
@@ -235,14 +230,7 @@ mod tests {
             s.params.array = models::params::ArrayGeometry::Horizontal;
             s.params.gamma_s_db = 5.0;
             s.params.z_max = z;
-            let list = candidates(
-                &s,
-                &s.current,
-                &HoverOptions::default(),
-                &SearchOptions::default(),
-                &Silent,
-            )
-            .unwrap();
+            let list = crate::hover::search::scenario_candidates(&s);
             list.iter()
                 .filter(|c| c.label.ends_with("(held)") && c.hover.points.len() < 15)
                 .map(|c| {
@@ -267,14 +255,7 @@ mod tests {
         // the free structures started aside keep single targets' points away from them.
         let mut s = scenarios::builtin("paper-default").unwrap().scenario;
         s.params.array = models::params::ArrayGeometry::Horizontal;
-        let list = candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &SearchOptions::default(),
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         let free: Vec<_> = list
             .iter()
             .filter(|c| c.label.contains("single targets sensed aside"))

@@ -74,7 +74,6 @@ impl Family {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hover::search::candidates;
     use crate::progress::Silent;
     use nalgebra::Vector2;
 
@@ -119,14 +118,7 @@ mod tests {
         // Tight pairs: the family's pair clustering is refined, held at its centroids; one
         // hover point per target alone would give no candidate of three points.
         let s = pairs();
-        let list = candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &s.planner.options.search,
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         let partition = |c: &crate::hover::search::Candidate| {
             let mut p: Vec<Vec<usize>> = c.hover.points.iter().map(|h| h.targets.clone()).collect();
             p.iter_mut().for_each(|t| t.sort_unstable());

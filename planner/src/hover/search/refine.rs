@@ -285,9 +285,7 @@ fn probe_all(cx: &Context, refined: &mut [Refined], phase: &str) {
 mod tests {
     use super::*;
     use crate::hover::cluster::Cluster;
-    use crate::hover::plan::HoverOptions;
-    use crate::hover::search::{Candidate, candidates};
-    use crate::progress::Silent;
+    use crate::hover::search::Candidate;
     use nalgebra::Vector2;
 
     #[test]
@@ -300,25 +298,11 @@ mod tests {
                 .collect()
         };
         // At Γ_c = 13 the rule's radii are within the cap: nothing to try.
-        let list = candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &SearchOptions::default(),
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         assert!(capped(&list).is_empty());
         // At Γ_c = 10 they sit at the link's reach, beyond it.
         s.params.gamma_c = 10.0;
-        let list = candidates(
-            &s,
-            &s.current,
-            &HoverOptions::default(),
-            &SearchOptions::default(),
-            &Silent,
-        )
-        .unwrap();
+        let list = crate::hover::search::scenario_candidates(&s);
         let cap = SearchOptions::default().standoff_caps[0];
         assert!(
             list.iter()
