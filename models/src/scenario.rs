@@ -257,6 +257,46 @@ impl Scenario {
         }
     }
 
+    /// The scenario with its fading reserve resolved: `[planner] hover_link_reserve_db` set
+    /// to [`Scenario::hover_link_reserve_db`] where it was derived from the fading. The same
+    /// plans, without finding the fade depth's quantile (a root of the Marcum Q function)
+    /// again at each of the hundreds of uses in one plan.
+    ///
+    /// ```
+    /// use models::{Current, Params, Scenario};
+    /// use nalgebra::Vector2;
+    ///
+    /// let mut s = Scenario {
+    ///     name: "one target".into(),
+    ///     description: String::new(),
+    ///     params: Params::default(),
+    ///     start: Vector2::zeros(),
+    ///     end: Vector2::new(100.0, 0.0),
+    ///     targets: vec![Vector2::new(50.0, 20.0)],
+    ///     obstacles: Vec::new(),
+    ///     current: Current::None,
+    ///     truth: Default::default(),
+    ///     planner: Default::default(),
+    ///     faults: Default::default(),
+    /// };
+    /// s.truth.fading = true;
+    /// let resolved = s.with_resolved_reserve();
+    /// assert_eq!(resolved.planner.hover_link_reserve_db, Some(s.hover_link_reserve_db()));
+    /// assert!(s.hover_link_reserve_db() > 0.0);
+    /// s.truth.fading = false;
+    /// assert!(matches!(s.with_resolved_reserve(), std::borrow::Cow::Borrowed(_)));
+    /// ```
+    pub fn with_resolved_reserve(&self) -> std::borrow::Cow<'_, Scenario> {
+        if self.planner.hover_link_reserve_db.is_some()
+            || self.truth.link(self.params.slot).is_none()
+        {
+            return std::borrow::Cow::Borrowed(self);
+        }
+        let mut s = self.clone();
+        s.planner.hover_link_reserve_db = Some(self.hover_link_reserve_db());
+        std::borrow::Cow::Owned(s)
+    }
+
     /// The fraction of `p_max` the offline hovers leave unused: the `[planner]` table's
     /// [`PlannerChoices::hover_power_headroom`], or when not given,
     /// [`DEFAULT_HOVER_POWER_HEADROOM`] without a link reserve

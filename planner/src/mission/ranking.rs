@@ -46,6 +46,7 @@ pub fn plan_with_progress(
 ) -> Result<Mission, PlanError> {
     options.validate()?;
     let t0 = Instant::now();
+    let scenario = &*scenario.with_resolved_reserve();
     let p = &scenario.params;
     let list = crate::hover::search::candidates(
         scenario,
