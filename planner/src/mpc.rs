@@ -43,7 +43,12 @@
 //!    target in its last slot is still short, lengthens the hover as in step 3
 //!    ([`HoverRung::LinkLost`]); otherwise the sensing shares of targets that have later slots
 //!    in the hover are scaled down, as little as fits (to 1/64, by bisection): the rescaling
-//!    of the next slots makes them up, so nothing is lost yet ([`HoverRung::Defer`]);
+//!    of the next slots makes them up, so nothing is lost yet ([`HoverRung::Defer`]). Under
+//!    fading the loop learns, a target whose rest its later slots could not sense even each
+//!    alone at `p_max` beside the link (at the plan's positions), where this slot at the
+//!    link gain it meets could sense more than the mean of them, is not deferred: its share
+//!    counts as a last share, so that a good geometry is flown again (step 3) rather than the
+//!    sensing pushed to slots that cannot make it up ([`MpcOptions::keep_behind`]);
 //! 3. in a hover's last slot, or, under fading the loop learns, in any slot of the hover
 //!    that holds a target's last planned share, the hover is lengthened by a slot (at most
 //!    `max_hover_extension` per hover, `max_hover_extension_blind` under channel state
@@ -53,7 +58,11 @@
 //!    `relaxed_outages` at which it fits alone), and the simulator flies the same plan slot
 //!    again ([`LinkDesign::extends_hover`], [`Mpc::extend_hover`]), which makes them up. A slot of
 //!    hover costs energy (about 0.19 kJ on `paper-default`) but loses nothing
-//!    ([`HoverRung::Lengthen`]);
+//!    ([`HoverRung::Lengthen`]). With no more than `lost_link_repeats` slots of that
+//!    lengthening left, a target in its last share that `p_max` cannot serve beside the link
+//!    has the slot to itself: the link is given up and the slot senses all it can, as in step
+//!    2's lost link (an outage slot, its data kept by the simulator's buffer, where the
+//!    repeats left would otherwise end the target short; [`HoverRung::LastRepeatsSense`]);
 //! 4. the link's design outage probability is relaxed (`relaxed_outages`: 1e-3, 1e-2, 0.1,
 //!    0.3, ..., 0.99), keeping the shares of targets in their last slot: a share cut there is a
 //!    target short for good, an inspection to repeat, while an outage loses one slot's data
@@ -178,6 +187,10 @@ pub struct MpcOptions {
     /// Whether the UAV closes in on the USV when the link cannot be designed at ε (the module
     /// documentation's last rule); on by default, off to measure what it buys.
     pub close_in: bool,
+    /// Whether, under fading the loop learns, a target's share whose rest its later slots of
+    /// the hover cannot sense even alone at `p_max`, in a slot better than their mean, is kept
+    /// as a last share (rule step 2); on by default, off to measure what it buys.
+    pub keep_behind: bool,
 }
 
 impl Default for MpcOptions {
@@ -185,6 +198,7 @@ impl Default for MpcOptions {
         Self {
             obstacle_margin: 0.0,
             close_in: true,
+            keep_behind: true,
         }
     }
 }
@@ -244,6 +258,10 @@ pub struct Mpc<'a> {
     spans: Vec<Span>,
     /// Planned per-slot sensing SINR of each target (from the offline beams).
     planned_share: Vec<BTreeMap<usize, f64>>,
+    /// For each planned target of a hover slot, alone there at the plan's positions: the
+    /// power per unit of its sensing SINR and the link's power at Γ_c with the link margin
+    /// (what `p_max` leaves for sensing, at a link gain g, is `p_max − comm/g`).
+    capacity: Vec<BTreeMap<usize, (f64, f64)>>,
     /// Warm start: the first slot of the stage and the remaining trajectory of the previous
     /// re-solve.
     previous: Option<(usize, FlyingTrajectory)>,
@@ -294,9 +312,31 @@ impl<'a> Mpc<'a> {
                     .collect()
             })
             .collect();
+        // What `behind_schedule` sums: only under fading, where it is used.
+        let pm = margined(p, scenario.planner.options.replanner.link_margin_db);
+        let capacity = plan
+            .slots
+            .iter()
+            .filter(|_| scenario.truth.fading)
+            .map(|s| {
+                let q3 = models::channel::at_altitude(p, &Vector2::new(s.uav.x, s.uav.y));
+                s.v.keys()
+                    .map(|&k| {
+                        let (unit, comm) = crate::stage::beams::single_target_power(
+                            &pm,
+                            &q3,
+                            &s.usv,
+                            &scenario.targets[k],
+                        );
+                        (k, (unit, comm))
+                    })
+                    .collect()
+            })
+            .collect();
         Mpc {
             scenario,
             planned_share,
+            capacity,
             plan,
             options,
             tuning: scenario.planner.options.replanner.clone(),
@@ -591,7 +631,7 @@ impl<'a> Mpc<'a> {
                 Some(((w, BTreeMap::new()), d, None))
             }
             Mode::Hovering => {
-                let shares = self.schedule_at(n, n, span, sensed);
+                let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
                 self.hover_beams(n, &q3, &c.usv_target, &shares, link)
                     .ok()
                     .map(|(b, d, rung)| ((b.w, b.v.into_iter().collect()), d, Some(rung)))
@@ -728,7 +768,7 @@ impl<'a> Mpc<'a> {
     /// shares over the rest of the hover, rescaled so that the slots `n..` deliver its remaining
     /// requirement. A target with need left but no planned slot left gets it all now. The
     /// second value says, per target, whether `m` is its last planned slot.
-    fn schedule_at(&self, m: usize, n: usize, span: Span, sensed: &[f64]) -> Shares {
+    fn schedule_at(&self, m: usize, n: usize, span: Span, sensed: &[f64], gain: f64) -> Shares {
         let s = self.scenario;
         let p = &s.params;
         let mut remaining_share: BTreeMap<usize, f64> = BTreeMap::new();
@@ -751,7 +791,9 @@ impl<'a> Mpc<'a> {
                     position: s.targets[k],
                     sinr: g * need(k) / total,
                 });
-                last.push(last_slot[&k] == m);
+                let behind =
+                    m == n && self.behind_schedule(k, m, span, need(k) - g * need(k) / total, gain);
+                last.push(last_slot[&k] == m || behind);
                 rest.push(need(k));
             }
         }
@@ -794,6 +836,41 @@ impl<'a> Mpc<'a> {
         }
     }
 
+    /// Whether target `k`'s later planned slots of the hover after `m` cannot sense `rest`
+    /// even each alone at `p_max` beside the link, while slot `m` at the link gain `gain` it
+    /// meets now could sense more than the mean of them (under fading the loop learns): its share
+    /// in `m` is then its last chance, kept as a last share (a good slot is flown again rather
+    /// than deferring to slots that cannot make it up; a slot the fade leaves nothing to is
+    /// not).
+    fn behind_schedule(&self, k: usize, m: usize, span: Span, rest: f64, gain: f64) -> bool {
+        if !(self.options.keep_behind && self.scenario.truth.fading && self.learns_channel()) {
+            return false;
+        }
+        let p_max = self.scenario.params.p_max;
+        let left = |&(unit, comm): &(f64, f64), g: f64| ((p_max - comm / g) / unit).max(0.0);
+        let later: Vec<f64> = (m + 1..=span.last)
+            .filter_map(|j| self.capacity.get(j - 1)?.get(&k))
+            .map(|c| left(c, 1.0))
+            .collect();
+        let (count, later) = (later.len(), later.iter().sum::<f64>());
+        let now = self
+            .capacity
+            .get(m - 1)
+            .and_then(|x| x.get(&k))
+            .map_or(0.0, |c| left(c, gain.max(1e-12)));
+        rest > later && now * count as f64 > later
+    }
+
+    /// The link's gain the beams are designed for at the belief `link` (its ε-quantile),
+    /// where [`Mpc::behind_schedule`] uses it; 1 elsewhere.
+    fn link_gain(&self, link: &LinkBelief) -> f64 {
+        if self.options.keep_behind && self.scenario.truth.fading && self.learns_channel() {
+            link.gain_quantile(self.outage())
+        } else {
+            1.0
+        }
+    }
+
     /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
     /// the USV's radial tracking error, the link at the belief's ε-quantile, the budget treated
     /// as hardware: when `p_max` does not cover everything, the rungs of the module
@@ -814,6 +891,7 @@ impl<'a> Mpc<'a> {
             learns_channel: self.learns_channel(),
             may_extend: self.may_extend(n),
             may_repeat: self.may_repeat(n),
+            repeats_left: self.max_extension().saturating_sub(self.lengthened_by(n)),
             uav: *q3,
             usv: *b1,
             shares,
@@ -849,7 +927,7 @@ impl<'a> Mpc<'a> {
                 command.link = design;
             }
             Mode::Hovering => {
-                let shares = self.schedule_at(n, n, span, sensed);
+                let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
                 if let Ok((b, design, rung)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
@@ -876,7 +954,7 @@ impl<'a> Mpc<'a> {
         let q = self.pos(span.last).0;
         let q3 = at_altitude(p, &q);
         let pm = self.margined(self.tuning.link_margin_db);
-        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed).now;
+        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed, 1.0).now;
         // The remaining USV path: the offline plan's, starting at the measurement. The re-solve
         // may move it by at most `hover_trust` from the offline path, which the offline P5
         // optimized jointly with the beams of every slot.
@@ -918,7 +996,7 @@ impl<'a> Mpc<'a> {
             path[1] = offline[1];
         }
         let b1 = self.keep_clear(path[1]);
-        let shares = self.schedule_at(n, n, span, sensed);
+        let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
         let (beams, design, rung) = self.hover_beams(n, &q3, &b1, &shares, link)?;
         self.prices.insert(n, beams.usv_gradient);
         Ok(Command {

@@ -258,3 +258,41 @@ fn a_fade_the_link_cannot_close_at_the_stand_off_is_met_by_closing_in() {
     assert!(summary.targets_short <= blind.targets_short);
     assert_eq!(summary.power_violations, 0);
 }
+
+#[test]
+fn a_share_its_later_slots_cannot_make_up_is_kept_and_its_slot_flown_again() {
+    // Run 30 of the Monte Carlo study of seed 2 (default ranges, fading): in a hover whose USV
+    // path swings in and out, a fade while the USV is near would defer a target's sensing to
+    // its later slots, where the link's direction and the target's are hard to separate. Kept
+    // as a last share, the good slot is flown again instead, and no target ends short.
+    let def = scenarios::builtin("paper-default").unwrap();
+    let (_, s, on) = sim::monte_carlo::run_setup(&def, 2, 30);
+    let m = planner::plan(&s).unwrap();
+    let mut off = on;
+    off.mpc.keep_behind = false;
+    let (_, kept) = simulate(&s, &m.plan, &on, None);
+    let (_, deferred) = simulate(&s, &m.plan, &off, None);
+    assert!(deferred.targets_short >= 1, "{:?}", deferred.targets);
+    assert_eq!(kept.targets_short, 0, "{:?}", kept.targets);
+}
+
+#[test]
+fn the_last_repeats_give_the_link_up_rather_than_end_a_target_short() {
+    // Run 106 of the Monte Carlo study of seed 5 (default ranges, fading): a fade of 2 to 4
+    // dB over a whole two-target hover, the USV 58 m off, leaves the link most of `p_max` in
+    // slot after slot. Lengthened to its limit, the hover sharing each slot with the link
+    // ends a target short; its last two repeats given to sensing with the link lost meet it.
+    let def = scenarios::builtin("paper-default").unwrap();
+    let (_, s, options) = sim::monte_carlo::run_setup(&def, 5, 106);
+    let m = planner::plan(&s).unwrap();
+    let mut sharing = s.clone();
+    sharing.planner.options.replanner.lost_link_repeats = 0;
+    let (records, given_up) = simulate(&s, &m.plan, &options, None);
+    let (_, shared) = simulate(&sharing, &m.plan, &options, None);
+    assert!(shared.targets_short >= 1, "{:?}", shared.targets);
+    assert_eq!(given_up.targets_short, 0, "{:?}", given_up.targets);
+    assert!(
+        records.iter().any(|r| r.link_lost),
+        "no slot gave the link up"
+    );
+}
