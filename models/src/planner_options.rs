@@ -153,6 +153,10 @@ pub struct ReplannerOptions {
     /// Most slots a hover is lengthened by under channel state `none`, where a slot more buys
     /// sensing time but no better link.
     pub max_hover_extension_blind: usize,
+    /// The last slots of a hover's lengthening (`max_hover_extension`) in which a target is
+    /// still short give the link up for sensing rather than share `p_max` with it (step 3):
+    /// more trades more outage slots (their data buffered) for fewer targets short.
+    pub lost_link_repeats: usize,
     /// Most of a slot's sensing (a fraction) that closing in on the USV may give up for a
     /// lower outage probability.
     pub close_in_sensing_cost: f64,
@@ -193,6 +197,7 @@ impl Default for ReplannerOptions {
             relaxed_outages: vec![1e-3, 1e-2, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99],
             max_hover_extension: 14,
             max_hover_extension_blind: 3,
+            lost_link_repeats: 2,
             close_in_sensing_cost: 0.1,
             close_in_power_fraction: 0.5,
             last_resort_scales: vec![0.8, 0.5],
@@ -346,6 +351,7 @@ impl ReplannerOptions {
             0,
             1000,
         );
+        c.count("lost_link_repeats", self.lost_link_repeats, 0, 1000);
         c.real(
             "close_in_sensing_cost",
             self.close_in_sensing_cost,

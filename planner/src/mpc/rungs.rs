@@ -50,6 +50,12 @@ pub enum HoverRung {
     /// that fits), reports the outage and, where a target in its last slot is left short,
     /// lengthens the hover if it may.
     LinkLost,
+    /// Step 3's last slots: under fading the loop learns, with no more than
+    /// `lost_link_repeats` slots of the hover's lengthening left and a target in its last
+    /// share that `p_max` beside the link cannot serve, the slot gives the link up and senses
+    /// all it can instead, as [`HoverRung::LinkLost`] (an outage slot whose data the buffer
+    /// keeps, where the repeats left would otherwise end a target short).
+    LastRepeatsSense,
     /// Step 2: the shares of targets that have later slots in the hover are scaled down, as
     /// little as fits beside the link at ε (by bisection): the rescaling of the next slots
     /// makes them up, so nothing is lost yet.
@@ -92,12 +98,13 @@ pub enum HoverRung {
 impl HoverRung {
     /// The rungs tried in order; [`HoverRung::LeastExcess`] is the floor, taken when none of
     /// them serves the slot.
-    pub const LADDER: [HoverRung; 12] = [
+    pub const LADDER: [HoverRung; 13] = [
         HoverRung::SenseAhead,
         HoverRung::Robust,
         HoverRung::PositionMargin,
         HoverRung::LinkLost,
         HoverRung::Defer,
+        HoverRung::LastRepeatsSense,
         HoverRung::Lengthen,
         HoverRung::RelaxOutage,
         HoverRung::LinkTakesRest,
@@ -114,6 +121,7 @@ impl HoverRung {
             HoverRung::Robust => "robust",
             HoverRung::PositionMargin => "position-margin",
             HoverRung::LinkLost => "link-lost",
+            HoverRung::LastRepeatsSense => "last-repeats-sense",
             HoverRung::Defer => "defer",
             HoverRung::Lengthen => "lengthen",
             HoverRung::RelaxOutage => "relax-outage",
@@ -133,7 +141,7 @@ impl HoverRung {
             HoverRung::SenseAhead => 0,
             HoverRung::Robust | HoverRung::PositionMargin => 1,
             HoverRung::LinkLost | HoverRung::Defer => 2,
-            HoverRung::Lengthen => 3,
+            HoverRung::Lengthen | HoverRung::LastRepeatsSense => 3,
             HoverRung::RelaxOutage | HoverRung::LinkTakesRest => 4,
             HoverRung::SenseForLastShares
             | HoverRung::ScaleEveryShare
@@ -168,6 +176,8 @@ pub(super) struct HoverSlot<'a> {
     /// Whether this slot, holding a target's last share, may be flown again
     /// ([`super::Mpc::may_repeat`]).
     pub(super) may_repeat: bool,
+    /// The slots the hover may still be lengthened by ([`super::Mpc::repeats_left`]).
+    pub(super) repeats_left: usize,
     /// The UAV (at its hover point and altitude).
     pub(super) uav: Vector3<f64>,
     /// The USV's predicted position at the end of the slot.
@@ -276,6 +286,7 @@ impl<'a> Ladder<'a> {
             HoverRung::Robust => self.robust(),
             HoverRung::PositionMargin => self.position_margin(),
             HoverRung::LinkLost => self.link_lost(),
+            HoverRung::LastRepeatsSense => self.last_repeats_sense(),
             HoverRung::Defer => self.defer(),
             HoverRung::Lengthen => self.lengthen(),
             HoverRung::RelaxOutage => self.relax_outage(),
@@ -478,6 +489,19 @@ impl<'a> Ladder<'a> {
         self.sense_instead()
     }
 
+    /// [`HoverRung::LastRepeatsSense`].
+    fn last_repeats_sense(&self) -> Option<Served> {
+        let s = self.slot;
+        if !(s.fading
+            && s.learns_channel
+            && s.repeats_left <= s.tuning.lost_link_repeats
+            && self.any_last())
+        {
+            return None;
+        }
+        self.sense_instead()
+    }
+
     /// [`HoverRung::Defer`].
     fn defer(&self) -> Option<Served> {
         let defer = |f: f64| self.scaled(&|is_last| if is_last { 1.0 } else { f });
@@ -628,6 +652,7 @@ mod tests {
         learns_channel: bool,
         may_extend: bool,
         may_repeat: bool,
+        repeats_left: usize,
         usv: Vector2<f64>,
         shares: Shares,
         link: LinkBelief,
@@ -643,6 +668,7 @@ mod tests {
                 learns_channel: true,
                 may_extend: false,
                 may_repeat: false,
+                repeats_left: 14,
                 usv: Vector2::new(r, 0.0),
                 shares: Shares {
                     now: Vec::new(),
@@ -687,6 +713,7 @@ mod tests {
                 learns_channel: self.learns_channel,
                 may_extend: self.may_extend,
                 may_repeat: self.may_repeat,
+                repeats_left: self.repeats_left,
                 uav: Vector3::new(0.0, 0.0, self.params.altitude),
                 usv: self.usv,
                 shares: &self.shares,
@@ -829,6 +856,34 @@ mod tests {
         case.learns_channel = false;
         let slot = case.slot();
         assert!(Ladder::new(&slot).lengthen().is_none());
+    }
+
+    #[test]
+    fn the_last_repeats_give_the_link_up_for_a_short_target() {
+        // A last share of 10 (20.4 W with the link, 12 W alone) under fading the loop learns
+        // (a known channel at the nominal gain), with only `lost_link_repeats` slots of the
+        // hover's lengthening left: the slot senses all of it with the link lost, where
+        // Lengthen would cut it to fit beside the link.
+        let mut case = Case::usv_at(60.0).target(10.0, true, 10.0);
+        case.fading = true;
+        case.link = LinkBelief::known(Complex64::new(1.0, 0.0));
+        case.may_repeat = true;
+        case.may_extend = true;
+        case.repeats_left = case.tuning.lost_link_repeats;
+        let (beams, design) = case.served_by(HoverRung::LastRepeatsSense, HoverRung::Lengthen);
+        assert!(design.link_lost && design.outage == 1.0);
+        assert!(case.sensed(&beams) >= 10.0 * (1.0 - 1e-6));
+        assert!(!design.extends_hover);
+        let slot = case.slot();
+        let (kept, _) = Ladder::new(&slot).lengthen().unwrap();
+        assert!(case.sensed(&kept) < 10.0 * (1.0 - 1e-3));
+        // With more repeats left, or for a share later slots make up, the link is kept.
+        case.repeats_left += 1;
+        assert!(Ladder::new(&case.slot()).last_repeats_sense().is_none());
+        let mut later = Case::usv_at(60.0).target(10.0, false, 20.0);
+        later.fading = true;
+        later.repeats_left = 0;
+        assert!(Ladder::new(&later.slot()).last_repeats_sense().is_none());
     }
 
     #[test]
