@@ -423,6 +423,11 @@ impl<'a> Mpc<'a> {
                 && self.lengthened_by(n) < self.max_extension())
     }
 
+    /// The slots the hover of slot `n` may still be lengthened by.
+    fn repeats_left(&self, n: usize) -> usize {
+        self.max_extension().saturating_sub(self.lengthened_by(n))
+    }
+
     /// The most slots a hover may be lengthened by: the options' `max_hover_extension` when
     /// the loop learns the channel, `max_hover_extension_blind` under channel state `none`.
     fn max_extension(&self) -> usize {
@@ -631,7 +636,7 @@ impl<'a> Mpc<'a> {
                 Some(((w, BTreeMap::new()), d, None))
             }
             Mode::Hovering => {
-                let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
+                let shares = self.schedule_at(n, n, span, sensed, Some(link));
                 self.hover_beams(n, &q3, &c.usv_target, &shares, link)
                     .ok()
                     .map(|(b, d, rung)| ((b.w, b.v.into_iter().collect()), d, Some(rung)))
@@ -767,8 +772,16 @@ impl<'a> Mpc<'a> {
     /// Per-slot sensing targets of slot `m` when `n` is the current slot: each target's planned
     /// shares over the rest of the hover, rescaled so that the slots `n..` deliver its remaining
     /// requirement. A target with need left but no planned slot left gets it all now. The
-    /// second value says, per target, whether `m` is its last planned slot.
-    fn schedule_at(&self, m: usize, n: usize, span: Span, sensed: &[f64], gain: f64) -> Shares {
+    /// second value says, per target, whether `m` is its last planned slot. `link`, the belief
+    /// of slot `n` where `m` is flown now, lets a share be kept ([`Mpc::behind_schedule`]).
+    fn schedule_at(
+        &self,
+        m: usize,
+        n: usize,
+        span: Span,
+        sensed: &[f64],
+        link: Option<&LinkBelief>,
+    ) -> Shares {
         let s = self.scenario;
         let p = &s.params;
         let mut remaining_share: BTreeMap<usize, f64> = BTreeMap::new();
@@ -791,8 +804,10 @@ impl<'a> Mpc<'a> {
                     position: s.targets[k],
                     sinr: g * need(k) / total,
                 });
-                let behind =
-                    m == n && self.behind_schedule(k, m, span, need(k) - g * need(k) / total, gain);
+                let behind = m == n
+                    && link.is_some_and(|link| {
+                        self.behind_schedule(k, m, span, need(k) - g * need(k) / total, link)
+                    });
                 last.push(last_slot[&k] == m || behind);
                 rest.push(need(k));
             }
@@ -837,38 +852,38 @@ impl<'a> Mpc<'a> {
     }
 
     /// Whether target `k`'s later planned slots of the hover after `m` cannot sense `rest`
-    /// even each alone at `p_max` beside the link, while slot `m` at the link gain `gain` it
-    /// meets now could sense more than the mean of them (under fading the loop learns): its share
-    /// in `m` is then its last chance, kept as a last share (a good slot is flown again rather
-    /// than deferring to slots that cannot make it up; a slot the fade leaves nothing to is
-    /// not).
-    fn behind_schedule(&self, k: usize, m: usize, span: Span, rest: f64, gain: f64) -> bool {
+    /// even each alone at `p_max` beside the link, while slot `m`, at the gain its link is
+    /// designed for at the belief `link` (the ε-quantile), could sense more than the mean of
+    /// them (under fading the loop learns): its share in `m` is then its last chance, kept as
+    /// a last share (a good slot is flown again rather than deferring to slots that cannot
+    /// make it up; a slot the fade leaves nothing to is not). The quantile is found only when
+    /// the later slots fall short.
+    fn behind_schedule(
+        &self,
+        k: usize,
+        m: usize,
+        span: Span,
+        rest: f64,
+        link: &LinkBelief,
+    ) -> bool {
         if !(self.options.keep_behind && self.scenario.truth.fading && self.learns_channel()) {
             return false;
         }
         let p_max = self.scenario.params.p_max;
         let left = |&(unit, comm): &(f64, f64), g: f64| ((p_max - comm / g) / unit).max(0.0);
-        let later: Vec<f64> = (m + 1..=span.last)
+        let (count, later) = (m + 1..=span.last)
             .filter_map(|j| self.capacity.get(j - 1)?.get(&k))
-            .map(|c| left(c, 1.0))
-            .collect();
-        let (count, later) = (later.len(), later.iter().sum::<f64>());
+            .fold((0usize, 0.0), |(n, sum), c| (n + 1, sum + left(c, 1.0)));
+        if rest <= later {
+            return false;
+        }
+        let gain = link.gain_quantile(self.outage()).max(1e-12);
         let now = self
             .capacity
             .get(m - 1)
             .and_then(|x| x.get(&k))
-            .map_or(0.0, |c| left(c, gain.max(1e-12)));
-        rest > later && now * count as f64 > later
-    }
-
-    /// The link's gain the beams are designed for at the belief `link` (its ε-quantile),
-    /// where [`Mpc::behind_schedule`] uses it; 1 elsewhere.
-    fn link_gain(&self, link: &LinkBelief) -> f64 {
-        if self.options.keep_behind && self.scenario.truth.fading && self.learns_channel() {
-            link.gain_quantile(self.outage())
-        } else {
-            1.0
-        }
+            .map_or(0.0, |c| left(c, gain));
+        now * count as f64 > later
     }
 
     /// Hovering beams for slot `n` with the UAV at `q3` and the USV predicted at `b1`: robust to
@@ -891,7 +906,7 @@ impl<'a> Mpc<'a> {
             learns_channel: self.learns_channel(),
             may_extend: self.may_extend(n),
             may_repeat: self.may_repeat(n),
-            repeats_left: self.max_extension().saturating_sub(self.lengthened_by(n)),
+            repeats_left: self.repeats_left(n),
             uav: *q3,
             usv: *b1,
             shares,
@@ -927,7 +942,7 @@ impl<'a> Mpc<'a> {
                 command.link = design;
             }
             Mode::Hovering => {
-                let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
+                let shares = self.schedule_at(n, n, span, sensed, Some(link));
                 if let Ok((b, design, rung)) = self.hover_beams(n, &q3, &usv, &shares, link) {
                     command.w = b.w;
                     command.v = b.v.into_iter().collect();
@@ -954,7 +969,7 @@ impl<'a> Mpc<'a> {
         let q = self.pos(span.last).0;
         let q3 = at_altitude(p, &q);
         let pm = self.margined(self.tuning.link_margin_db);
-        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed, 1.0).now;
+        let schedule_at = |m: usize| self.schedule_at(m, n, span, sensed, None).now;
         // The remaining USV path: the offline plan's, starting at the measurement. The re-solve
         // may move it by at most `hover_trust` from the offline path, which the offline P5
         // optimized jointly with the beams of every slot.
@@ -996,7 +1011,7 @@ impl<'a> Mpc<'a> {
             path[1] = offline[1];
         }
         let b1 = self.keep_clear(path[1]);
-        let shares = self.schedule_at(n, n, span, sensed, self.link_gain(link));
+        let shares = self.schedule_at(n, n, span, sensed, Some(link));
         let (beams, design, rung) = self.hover_beams(n, &q3, &b1, &shares, link)?;
         self.prices.insert(n, beams.usv_gradient);
         Ok(Command {

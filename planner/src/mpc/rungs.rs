@@ -50,16 +50,16 @@ pub enum HoverRung {
     /// that fits), reports the outage and, where a target in its last slot is left short,
     /// lengthens the hover if it may.
     LinkLost,
+    /// Step 2: the shares of targets that have later slots in the hover are scaled down, as
+    /// little as fits beside the link at ε (by bisection): the rescaling of the next slots
+    /// makes them up, so nothing is lost yet.
+    Defer,
     /// Step 3's last slots: under fading the loop learns, with no more than
     /// `lost_link_repeats` slots of the hover's lengthening left and a target in its last
     /// share that `p_max` beside the link cannot serve, the slot gives the link up and senses
     /// all it can instead, as [`HoverRung::LinkLost`] (an outage slot whose data the buffer
     /// keeps, where the repeats left would otherwise end a target short).
     LastRepeatsSense,
-    /// Step 2: the shares of targets that have later slots in the hover are scaled down, as
-    /// little as fits beside the link at ε (by bisection): the rescaling of the next slots
-    /// makes them up, so nothing is lost yet.
-    Defer,
     /// Step 3: in a hover's last slot (or, under fading the loop learns, in any slot holding
     /// a target's last share) the hover is lengthened by a slot: every share, the last ones
     /// too, is scaled down as little as fits beside the link at ε (or, where the link alone
@@ -121,8 +121,8 @@ impl HoverRung {
             HoverRung::Robust => "robust",
             HoverRung::PositionMargin => "position-margin",
             HoverRung::LinkLost => "link-lost",
-            HoverRung::LastRepeatsSense => "last-repeats-sense",
             HoverRung::Defer => "defer",
+            HoverRung::LastRepeatsSense => "last-repeats-sense",
             HoverRung::Lengthen => "lengthen",
             HoverRung::RelaxOutage => "relax-outage",
             HoverRung::LinkTakesRest => "link-takes-rest",
@@ -286,8 +286,8 @@ impl<'a> Ladder<'a> {
             HoverRung::Robust => self.robust(),
             HoverRung::PositionMargin => self.position_margin(),
             HoverRung::LinkLost => self.link_lost(),
-            HoverRung::LastRepeatsSense => self.last_repeats_sense(),
             HoverRung::Defer => self.defer(),
+            HoverRung::LastRepeatsSense => self.last_repeats_sense(),
             HoverRung::Lengthen => self.lengthen(),
             HoverRung::RelaxOutage => self.relax_outage(),
             HoverRung::LinkTakesRest => self.link_takes_rest(),
