@@ -99,11 +99,6 @@ pub struct MissionOptions {
     /// Most slots a hover may be lengthened by when P5 stays over budget (tried 1, 2, 4, ...):
     /// larger recovers more hovers, at up to that many slots of hover energy each.
     pub max_extra_hover_slots: usize,
-    /// Candidates whose stages are planned together, in parallel, under one cap (the least
-    /// energy of the complete plans before them): more uses more cores in one plan, fewer
-    /// tightens the cap sooner. The kept plan is the same for every value; only which of the
-    /// others are abandoned, and the time, change.
-    pub stage_round: usize,
 }
 
 impl Default for MissionOptions {
@@ -111,7 +106,6 @@ impl Default for MissionOptions {
         Self {
             skip_above: 0.03,
             max_extra_hover_slots: 128,
-            stage_round: 2,
         }
     }
 }
@@ -322,7 +316,6 @@ impl MissionOptions {
         };
         c.real("skip_above", self.skip_above, 0.0, 1.0);
         c.count("max_extra_hover_slots", self.max_extra_hover_slots, 0, 4096);
-        c.count("stage_round", self.stage_round, 1, 1024);
         c.done()
     }
 }

@@ -589,7 +589,6 @@ fn the_planner_s_options_load_from_their_sub_tables_and_are_refused_out_of_range
         ("search", "pre_screened", "0", "[1, 100000]"),
         ("search", "standoff_caps", "[0.5]", "each in [1, 10000]"),
         ("mission", "skip_above", "nan", "[0, 1]"),
-        ("mission", "stage_round", "0", "[1, 1024]"),
         ("replanner", "relaxed_outages", "[0.1, 0.01]", "increasing"),
     ] {
         rejects(

@@ -6,12 +6,10 @@
 //! link (`docs/model.md` §21), and the probe finds most of what the stages add for it. The
 //! candidates are planned in the order of their figures, those with a hover that P6 alone
 //! meets at no length ("hopeless", [`PlanError::Unpromising`]) last, until one plans
-//! completely; the rest are then planned a round of `stage_round` at a time, in parallel, each
-//! round's stages under the least energy of the complete plans before it (the stages' cap,
-//! [`super::stages::plan_stages_capped`]), each skipped first where a rule says it cannot win
-//! ([`PlanError::Skipped`], [`PlanError::Unpromising`], [`PlanError::Unaffordable`]; these
-//! rules keep the first complete plan's energy and figure), and the complete plan of least
-//! energy is kept.
+//! completely; the rest are then planned in parallel under that plan's energy (the stages'
+//! cap, [`super::stages::plan_stages_capped`]), each skipped first where a rule says it
+//! cannot win ([`PlanError::Skipped`], [`PlanError::Unpromising`],
+//! [`PlanError::Unaffordable`]), and the complete plan of least energy is kept.
 //!
 //! # The options and their defaults
 //!
@@ -23,9 +21,6 @@
 //!   may still plan cheaper; figures are compared with figures too, so that a candidate planned
 //!   first whose stages gain less than another's does not hide it. Its stages run under the
 //!   cap, which abandons them by a lower bound ([`super::bounds::StageBounds`]).
-//! * `stage_round` (default 2): the candidates planned together under one cap. The kept plan
-//!   does not depend on it (a candidate that ends below a cap plans the same under it, and one
-//!   above a complete plan's energy cannot be kept): a tighter cap abandons the others sooner.
 
 use super::error::{PlanError, SkipRule};
 use super::lengths::{affordable_lengths, shortened_by_p5};
@@ -146,85 +141,82 @@ pub fn plan_with_progress(
     // is more than `skip_above` above the cap and above that plan's figure is skipped. That is a
     // heuristic, not a bound (P4 and P5 end below the estimate), so the skip is reported with
     // its figure and the rule ([`SkipRule::FigureAbove`]).
-    // `stage_cap`: the cap the stages are abandoned by, at most `cap` (the least energy of the
-    // complete plans so far); the skip rules and the lengths keep the first complete plan's.
-    let attempt =
-        |i: usize, cap: Option<f64>, cap_figure: f64, stage_cap: Option<f64>| -> Attempt {
-            // Under a cap: skipped when the figure is `skip_above` above it (and above the capping
-            // plan's figure), or at or above both with a hopeless hover.
-            let skip_j = cap.map_or(f64::INFINITY, |c| {
-                c.max(cap_figure) * (1.0 + options.mission.skip_above)
-            });
-            let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
-                Some(cap_j) if figure_j >= skip_j => Some(PlanError::Skipped {
-                    why: SkipRule::FigureAbove {
-                        figure_kj: figure_j / 1e3,
-                        cap_kj: cap_j / 1e3,
-                        cap_figure_kj: cap_figure / 1e3,
-                        skip_above: options.mission.skip_above,
-                    },
-                }),
-                Some(cap_j) => x
-                    .and_then(hopeless)
-                    .filter(|_| figure_j >= cap_j.max(cap_figure))
-                    .map(|stage| PlanError::Unpromising { stage }),
-                None => None,
-            };
-            // What is known so far may decide it (P3's estimate alone when not probed yet).
-            if let Some(err) = verdict(probed_j[i], probed[i].as_deref()) {
-                return (probed[i].as_ref().map(|_| probed_j[i]), Err(err));
-            }
-            let x = match probed[i].clone() {
-                Some(x) if complete(i, &x) => x,
-                // Complete unless the figure reaches the skip threshold first (a hopeless hover does
-                // not stop it: below the cap such a candidate is planned).
-                known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, false),
-            };
-            let figure_j = figure(i, &x);
-            if let Some(err) = verdict(figure_j, Some(&x)) {
-                return (Some(figure_j), Err(err));
-            }
-            let unmet: Vec<usize> = (0..x.len()).filter(|&e| x[e].is_none()).collect();
-            let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
-            let mut x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
-            if let Some(cap_j) = cap {
-                // As a hopeless candidate is planned only below the complete plan's energy or its
-                // figure (`Unpromising`), so with the slots its hovers then need.
-                let below = cap_j.max(cap_figure);
-                let most = options.mission.max_extra_hover_slots;
-                match affordable_lengths(
-                    scenario,
-                    &list[i].hover,
-                    &unmet,
-                    figure_j,
-                    below,
-                    cap_j,
-                    most,
-                ) {
-                    Ok(found) => {
-                        for (e, extra) in unmet.iter().zip(found) {
-                            x[*e] = extra;
-                        }
-                    }
-                    Err(err) => return (Some(figure_j), Err(err)),
-                }
-            }
-            // Always under the cap, however far below it the figure is: a figure can be far too
-            // low (a hover P6 alone meets at no length counts no slots), and without the cap such
-            // a hover is lengthened up to `max_extra_hover_slots`. A candidate that ends below the
-            // cap plans the same either way.
-            let r = plan_stages_capped(
-                scenario,
-                &scenario.current,
-                Method::Proposed,
-                list[i].hover.clone(),
-                stage_cap,
-                Some(&x),
-                &options.mission,
-                progress,
-            );
-            (Some(figure_j), r)
+    let attempt = |i: usize, cap: Option<f64>, cap_figure: f64| -> Attempt {
+        // Under a cap: skipped when the figure is `skip_above` above it (and above the capping
+        // plan's figure), or at or above both with a hopeless hover.
+        let skip_j = cap.map_or(f64::INFINITY, |c| {
+            c.max(cap_figure) * (1.0 + options.mission.skip_above)
+        });
+        let verdict = |figure_j: f64, x: Option<&[Option<usize>]>| match cap {
+            Some(cap_j) if figure_j >= skip_j => Some(PlanError::Skipped {
+                why: SkipRule::FigureAbove {
+                    figure_kj: figure_j / 1e3,
+                    cap_kj: cap_j / 1e3,
+                    cap_figure_kj: cap_figure / 1e3,
+                    skip_above: options.mission.skip_above,
+                },
+            }),
+            Some(cap_j) => x
+                .and_then(hopeless)
+                .filter(|_| figure_j >= cap_j.max(cap_figure))
+                .map(|stage| PlanError::Unpromising { stage }),
+            None => None,
         };
+        // What is known so far may decide it (P3's estimate alone when not probed yet).
+        if let Some(err) = verdict(probed_j[i], probed[i].as_deref()) {
+            return (probed[i].as_ref().map(|_| probed_j[i]), Err(err));
+        }
+        let x = match probed[i].clone() {
+            Some(x) if complete(i, &x) => x,
+            // Complete unless the figure reaches the skip threshold first (a hopeless hover does
+            // not stop it: below the cap such a candidate is planned).
+            known => probe(i, known.as_deref().unwrap_or(&[]), skip_j, false),
+        };
+        let figure_j = figure(i, &x);
+        if let Some(err) = verdict(figure_j, Some(&x)) {
+            return (Some(figure_j), Err(err));
+        }
+        let unmet: Vec<usize> = (0..x.len()).filter(|&e| x[e].is_none()).collect();
+        let x: Vec<usize> = x.iter().map(|k| k.unwrap_or(0)).collect();
+        let mut x = shortened_by_p5(scenario, &scenario.current, &list[i].hover, x);
+        if let Some(cap_j) = cap {
+            // As a hopeless candidate is planned only below the complete plan's energy or its
+            // figure (`Unpromising`), so with the slots its hovers then need.
+            let below = cap_j.max(cap_figure);
+            let most = options.mission.max_extra_hover_slots;
+            match affordable_lengths(
+                scenario,
+                &list[i].hover,
+                &unmet,
+                figure_j,
+                below,
+                cap_j,
+                most,
+            ) {
+                Ok(found) => {
+                    for (e, extra) in unmet.iter().zip(found) {
+                        x[*e] = extra;
+                    }
+                }
+                Err(err) => return (Some(figure_j), Err(err)),
+            }
+        }
+        // Always under the cap, however far below it the figure is: a figure can be far too
+        // low (a hover P6 alone meets at no length counts no slots), and without the cap such
+        // a hover is lengthened up to `max_extra_hover_slots`. A candidate that ends below the
+        // cap plans the same either way.
+        let r = plan_stages_capped(
+            scenario,
+            &scenario.current,
+            Method::Proposed,
+            list[i].hover.clone(),
+            cap,
+            Some(&x),
+            &options.mission,
+            progress,
+        );
+        (Some(figure_j), r)
+    };
     let stage_count = |i: usize| 2 * list[i].hover.points.len() + 1;
     let mut results: Vec<Option<Result<Mission, PlanError>>> = vec![None; list.len()];
     let mut figures: Vec<Option<f64>> = vec![None; list.len()];
@@ -240,7 +232,7 @@ pub fn plan_with_progress(
             ),
             stage_count(order[next]),
         );
-        let (f, r) = attempt(order[next], None, 0.0, None);
+        let (f, r) = attempt(order[next], None, 0.0);
         if let Ok(m) = &r {
             cap = Some(m.plan.energy_kj.total * 1e3);
             cap_figure = f.unwrap_or(0.0);
@@ -253,24 +245,13 @@ pub fn plan_with_progress(
         "stages (P4, P5) of the other candidates, under the best plan's energy",
         order[next..].iter().map(|&i| stage_count(i)).sum(),
     );
-    // In rounds of `stage_round`, each under the least energy of the complete plans before it: a
-    // candidate that ends below that energy plans the same under it (the stages' bounds are
-    // lower bounds), and one above it cannot be kept, so the kept plan is the one a single cap
-    // gives; the rounds are fixed, so the reports do not depend on the number of threads.
-    let mut stage_cap = cap;
-    for round in order[next..].chunks(options.mission.stage_round.max(1)) {
-        let done: Vec<(usize, Attempt)> = round
-            .par_iter()
-            .map(|&i| (i, attempt(i, cap, cap_figure, stage_cap)))
-            .collect();
-        for (i, (f, r)) in done {
-            if let Ok(m) = &r {
-                let j = m.plan.energy_kj.total * 1e3;
-                stage_cap = stage_cap.map(|c| c.min(j));
-            }
-            results[i] = Some(r);
-            figures[i] = f;
-        }
+    let rest: Vec<(usize, Attempt)> = order[next..]
+        .par_iter()
+        .map(|&i| (i, attempt(i, cap, cap_figure)))
+        .collect();
+    for (i, (f, r)) in rest {
+        results[i] = Some(r);
+        figures[i] = f;
     }
     let results: Vec<Result<Mission, PlanError>> = results
         .into_iter()
@@ -325,39 +306,6 @@ mod tests {
     use crate::hover::probe::probe_extra_slots;
     use crate::mission::plan;
     use crate::mission::testing::horizontal;
-
-    #[test]
-    fn the_kept_plan_does_not_depend_on_the_stage_rounds() {
-        // `paper-default` at Γ_c = 10 and Γ_s^total = 10 dB: several candidates plan completely
-        // below the first complete plan's energy, so rounds of one tighten the cap after each.
-        let mut s = scenarios::builtin("paper-default").unwrap().scenario;
-        s.params.gamma_c = 10.0;
-        s.params.gamma_s_total_db = 10.0;
-        let run = |round: usize| {
-            let mut o = s.planner.options.clone();
-            o.mission.stage_round = round;
-            crate::mission::plan_with(&s, &o).unwrap()
-        };
-        let (one, all) = (run(1), run(1024));
-        let complete = |m: &Mission| {
-            m.candidates
-                .iter()
-                .filter(|c| c.energy_kj.is_some())
-                .count()
-        };
-        assert!(
-            complete(&one) < complete(&all),
-            "the tighter cap abandons candidates that complete under the first: {} and {}",
-            complete(&one),
-            complete(&all)
-        );
-        let plan = |m: &Mission| {
-            let mut p = m.plan.clone();
-            p.solve_ms = Default::default();
-            serde_json::to_string(&p).unwrap()
-        };
-        assert_eq!(plan(&one), plan(&all));
-    }
 
     #[test]
     fn a_complete_probe_has_one_entry_per_hover_even_past_a_hopeless_one() {
