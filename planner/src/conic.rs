@@ -9,6 +9,7 @@
 //! A solve that does not reach `Solved` (or `AlmostSolved`, reduced accuracy) is an error value
 //! carrying Clarabel's status, never a panic and never a silent fallback.
 
+use crate::memo::{Key, Shared};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -124,6 +125,9 @@ enum Cone {
     Nonneg,
     Soc(usize),
 }
+
+/// Solves already made, while a caller holds the memo on ([`crate::share_solves`]).
+pub(crate) static SOLVES: Shared<Result<Solution, SolveError>> = Shared::new();
 
 /// A conic program under construction.
 #[derive(Default)]
@@ -265,8 +269,62 @@ impl Problem {
         self.rows.len()
     }
 
-    /// Solves with Clarabel.
+    /// The problem's whole data as words, the memo's key ([`crate::memo`]): the sizes, the
+    /// tolerances, `P`'s triplets, `q`, every row's terms and constant, and the cones, each
+    /// float by its bits (so `-0.0` and `0.0` are different problems, never the same one).
+    fn key(&self) -> Vec<u64> {
+        let terms: usize = self.rows.iter().map(|e| e.terms.len()).sum();
+        let tolerance = if self.tolerance.is_some() { 4 } else { 1 };
+        let words =
+            2 + tolerance + 2 + 3 * self.p.len() + self.q.len() + 2 * terms + 3 * self.rows.len();
+        let mut k = Vec::with_capacity(words);
+        k.extend([self.n as u64, self.rows.len() as u64]);
+        match self.tolerance {
+            Some((gap, feas, reg)) => k.extend([1, gap.to_bits(), feas.to_bits(), reg.to_bits()]),
+            None => k.push(0),
+        }
+        k.push(self.p.len() as u64);
+        for &(i, j, val) in &self.p {
+            k.extend([i as u64, j as u64, val.to_bits()]);
+        }
+        k.push(self.q.len() as u64);
+        k.extend(self.q.iter().map(|x| x.to_bits()));
+        for (e, cone) in self.rows.iter().zip(&self.cones) {
+            k.push(match cone {
+                Cone::Zero => 0,
+                Cone::Nonneg => 1,
+                Cone::Soc(len) => 2 + *len as u64,
+            });
+            k.push(e.terms.len() as u64);
+            for &(j, c) in &e.terms {
+                k.extend([j as u64, c.to_bits()]);
+            }
+            k.push(e.constant.to_bits());
+        }
+        debug_assert_eq!(k.len(), words, "the key's words counted exactly");
+        k
+    }
+
+    /// Solves with Clarabel, or answers from the memo of solves when one is on
+    /// ([`crate::share_solves`]): the same data solves to the same bits.
     pub fn solve(&self) -> Result<Solution, SolveError> {
+        if !SOLVES.is_on() {
+            return self.solve_now();
+        }
+        let key = Key::new(self.key());
+        if let Some(known) = SOLVES.get(&key) {
+            return known;
+        }
+        let r = self.solve_now();
+        let bytes = match &r {
+            Ok(s) => 8 * (s.x.len() + s.duals.len()) + 64,
+            Err(_) => 64,
+        };
+        SOLVES.put(key, r.clone(), bytes);
+        r
+    }
+
+    fn solve_now(&self) -> Result<Solution, SolveError> {
         let n = self.n;
         let m = self.rows.len();
         let (mut pi, mut pj, mut pv) = (Vec::new(), Vec::new(), Vec::new());

@@ -33,6 +33,7 @@
 pub(crate) mod baseline;
 pub(crate) mod conic;
 pub mod hover;
+pub mod memo;
 pub mod mission;
 pub mod mpc;
 pub mod plan;
@@ -52,3 +53,25 @@ pub use models::{MissionOptions, OptionsError, PlannerOptions, ReplannerOptions,
 pub use plan::{Method, Plan};
 pub use sca::{ScaReport, StopReason};
 pub use verify::{VerifyReport, verify};
+
+/// Turns on the memo of conic solves ([`memo`]) until the returned guard (and every other one)
+/// is dropped, keeping at most `budget_bytes` of problems and solutions. For runs that plan
+/// many related scenarios (a sweep, `sim findings`): a subproblem whose data a setting leaves
+/// the same is solved once. Plans are the same with it as without; only faster where
+/// subproblems repeat, and a little slower (the key is built on every solve) where none do.
+///
+/// ```
+/// let def = scenarios::builtin("paper-default")?;
+/// let memo = planner::share_solves(64 << 20);
+/// let first = planner::plan(&def.scenario)?;
+/// let solved = memo.stats().misses;
+/// // The same scenario again: every subproblem is answered from the memo.
+/// let again = planner::plan(&def.scenario)?;
+/// assert_eq!(memo.stats().misses, solved);
+/// assert!(memo.stats().hits >= solved);
+/// assert_eq!(again.plan.energy_kj, first.plan.energy_kj);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn share_solves(budget_bytes: usize) -> memo::MemoGuard {
+    conic::SOLVES.enable(budget_bytes)
+}
