@@ -43,6 +43,8 @@ fn looser(a: &Requirements, b: &Requirements) -> bool {
 type Planned = (Study, String, Requirements, f64);
 
 fn plan_all(jobs: Vec<(Study, String, models::Scenario)>) -> Vec<Planned> {
+    // The points share subproblems; the memo answers those without changing any plan.
+    let _memo = planner::share_solves(planner::memo::STUDY_BUDGET_BYTES);
     let plan = |(study, label, s): (Study, String, models::Scenario)| -> Planned {
         let m = planner::plan(&s).unwrap_or_else(|e| panic!("{label} {study:?}: {e}"));
         let r = planner::verify(&s, &m.plan);

@@ -80,6 +80,8 @@ pub struct Measurement {
     pub compare_plans: Vec<Option<Vec<(Method, Mission, VerifyReport)>>>,
     /// Plans made (after removing duplicates).
     pub plans: usize,
+    /// How the memo of conic solves fared over those plans.
+    pub memo: planner::memo::MemoStats,
 }
 
 /// Plans everything the configuration's rows need, `jobs` plans at a time, with a progress bar
@@ -183,6 +185,7 @@ pub fn measure(
         .build()
         .map_err(|e| e.to_string())?;
     let first_layout = config.layouts.first().copied();
+    let memo = planner::share_solves(planner::memo::STUDY_BUDGET_BYTES);
     let results: Vec<(usize, JobResult, f64)> = pool.install(|| {
         order
             .par_iter()
@@ -241,6 +244,11 @@ pub fn measure(
             .collect()
     });
     bar.finish_and_clear();
+    let memo = {
+        let stats = memo.stats();
+        drop(memo);
+        stats
+    };
     let mut by_job: Vec<Option<JobResult>> = (0..work.len()).map(|_| None).collect();
     let mut arrays: Vec<Measured> = vec![Measured::default(); config.arrays.len()];
     for (i, r, seconds) in results {
@@ -282,6 +290,7 @@ pub fn measure(
         arrays,
         compare_plans,
         plans,
+        memo,
     })
 }
 
@@ -298,6 +307,15 @@ impl Measurement {
                 .collect();
             let _ = writeln!(out, "  {:<12} {total:>6.0}  ({})", a.name, parts.join(", "));
         }
+        let m = &self.memo;
+        let _ = writeln!(
+            out,
+            "conic solves: {}, {:.1}% of them answered from the memo ({} dropped to keep {:.0} MiB)",
+            m.hits + m.misses,
+            100.0 * m.hit_rate(),
+            m.evicted,
+            planner::memo::STUDY_BUDGET_BYTES as f64 / (1u64 << 20) as f64,
+        );
         out
     }
 }

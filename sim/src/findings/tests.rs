@@ -181,6 +181,7 @@ fn holding_rows_reads_back_a_table() {
         ],
         compare_plans: vec![None, None, None, None],
         plans: 0,
+        memo: Default::default(),
     };
     let t = table(&m, "paper-default");
     assert_eq!(t.best_array, "vertical");

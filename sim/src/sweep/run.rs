@@ -164,6 +164,9 @@ pub fn sweep(
         .build()
         .map_err(|e| SweepError::Write(e.to_string()))?;
     let base_name = def.scenario.name.as_str();
+    // The points share subproblems (the same layout under several settings); plans are the
+    // same with the memo as without.
+    let _memo = planner::share_solves(planner::memo::STUDY_BUDGET_BYTES);
     let outcomes: Vec<Outcome> = pool.install(|| {
         jobs.par_iter()
             .map(|(study, p)| {
