@@ -13,9 +13,10 @@ use std::collections::{HashMap, VecDeque};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
-/// The budget the studies give the memo (`sim findings`, `sim sweep`): a layout's points share
-/// about a fifth of their solver time, most of it within a few thousand solves of each other,
-/// and a problem with its solution takes about 12 kB, so 128 MiB holds about ten thousand.
+/// The budget the studies give the memo (`sim findings`, `sim sweep`): a findings run solves
+/// about a third of its problems more than once, most of them again within a few thousand
+/// solves, and a problem with its solution takes about 12 kB, so 128 MiB holds about ten
+/// thousand.
 pub const STUDY_BUDGET_BYTES: usize = 128 << 20;
 
 /// How the memo fared since it was last turned on.
