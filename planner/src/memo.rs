@@ -24,7 +24,7 @@ pub const STUDY_BUDGET_BYTES: usize = 128 << 20;
 pub struct MemoStats {
     /// Solves answered from the memo.
     pub hits: u64,
-    /// Solves that went to the solver (and were kept).
+    /// Solves that went to the solver.
     pub misses: u64,
     /// Problems dropped to stay within the budget.
     pub evicted: u64,
@@ -78,7 +78,6 @@ struct State<V> {
     /// `(hash, use)` by when each key was used: a key used again is queued again, and its older
     /// place is skipped when it reaches the front (least recently used first, without a search).
     order: VecDeque<(u64, u64)>,
-    entries: usize,
     clock: u64,
     budget: usize,
     stats: MemoStats,
@@ -140,8 +139,8 @@ impl<V: Clone + Send> Shared<V> {
     }
 
     fn lock(&self) -> MutexGuard<'_, Option<State<V>>> {
-        // A panic while holding the lock leaves a consistent map (every write is one insert
-        // or one removal), so a poisoned lock is still usable.
+        // Nothing panics while the lock is held (an allocation failure aborts), so a poisoned
+        // lock can only come from a caller's panic elsewhere: the map is still consistent.
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
 
@@ -156,7 +155,6 @@ impl<V: Clone + Send> Shared<V> {
                 *state = Some(State {
                     map: HashMap::new(),
                     order: VecDeque::new(),
-                    entries: 0,
                     clock: 0,
                     budget: budget_bytes,
                     stats: MemoStats::default(),
@@ -182,8 +180,9 @@ impl<V: Clone + Send> Shared<V> {
         let v = e.value.clone();
         s.order.push_back((key.hash, used));
         s.stats.hits += 1;
-        // The queue holds a place per use: compact it when stale places outnumber the keys.
-        if s.order.len() > 2 * s.entries + 1024 {
+        // The queue holds a place per use: compact it when stale places outnumber the keys
+        // (about one per hash: keys whose hashes agree are rare).
+        if s.order.len() > 2 * s.map.len() + 1024 {
             let map = &s.map;
             s.order.retain(|(h, t)| {
                 map.get(h)
@@ -218,7 +217,6 @@ impl<V: Clone + Send> Shared<V> {
             used,
         });
         s.order.push_back((key.hash, used));
-        s.entries += 1;
         s.stats.bytes += bytes;
         while s.stats.bytes > s.budget {
             let Some((h, t)) = s.order.pop_front() else {
@@ -234,7 +232,6 @@ impl<V: Clone + Send> Shared<V> {
             if bucket.is_empty() {
                 s.map.remove(&h);
             }
-            s.entries -= 1;
             s.stats.bytes -= e.bytes;
             s.stats.evicted += 1;
         }

@@ -244,11 +244,8 @@ pub fn measure(
             .collect()
     });
     bar.finish_and_clear();
-    let memo = {
-        let stats = memo.stats();
-        drop(memo);
-        stats
-    };
+    let memo_stats = memo.stats();
+    drop(memo);
     let mut by_job: Vec<Option<JobResult>> = (0..work.len()).map(|_| None).collect();
     let mut arrays: Vec<Measured> = vec![Measured::default(); config.arrays.len()];
     for (i, r, seconds) in results {
@@ -290,7 +287,7 @@ pub fn measure(
         arrays,
         compare_plans,
         plans,
-        memo,
+        memo: memo_stats,
     })
 }
 
